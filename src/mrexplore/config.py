@@ -1,0 +1,237 @@
+"""Scenario configuration: the fidelity defaults of the seed's Gazebo set-up, in one place.
+
+A :class:`Scenario` is everything that decides a run: world, starts, team, robot / sensor / mapping /
+navigation / evaluation parameters, strategy and its parameters, seed. Sections are frozen
+dataclasses; ``--set section.key=value`` and scenario YAML files change them through
+:func:`apply_settings`, which refuses unknown keys with a "did you mean".
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from mrexplore.params import ParameterError, did_you_mean, param, replace_checked
+
+
+@dataclasses.dataclass(frozen=True)
+class RobotConfig:
+    """Kobuki disc robot under move_base's limits."""
+
+    radius: float = param(0.18, "robot disc radius [m] (Kobuki collision cylinder)")
+    v_max: float = param(0.3, "max forward speed [m/s] (max_vel_x)")
+    v_min: float = param(0.05, "min forward speed when driving [m/s] (min_vel_x)")
+    w_max: float = param(0.9, "max turn rate [rad/s] (max_vel_theta)")
+    w_min_in_place: float = param(0.7, "min turn rate when turning in place [rad/s]")
+    acc_lin: float = param(0.05, "linear acceleration limit [m/s^2] (acc_lim_x)")
+    acc_ang: float = param(2.0, "angular acceleration limit [rad/s^2] (acc_lim_theta)")
+
+
+@dataclasses.dataclass(frozen=True)
+class LidarConfig:
+    """Hokuyo-style planar lidar of the seed's URDF."""
+
+    beams: int = param(720, "number of beams")
+    fov_deg: float = param(180.0, "field of view [deg], centred on the heading")
+    range_min: float = param(0.1, "minimum range [m]")
+    range_max: float = param(60.0, "maximum range [m]; farther returns are 'no hit'")
+    noise_sigma: float = param(0.01, "Gaussian range noise [m]")
+    offset_x: float = param(0.115, "sensor position ahead of the robot centre [m]")
+
+
+@dataclasses.dataclass(frozen=True)
+class MappingConfig:
+    """Per-robot log-odds occupancy mapping on gmapping-like triggers."""
+
+    used_range: float = param(50.0, "ranges beyond this are not integrated [m] (maxUrange)")
+    linear_update: float = param(0.01, "integrate a scan after moving this far [m]")
+    angular_update: float = param(0.01, "integrate a scan after turning this much [rad]")
+    temporal_update: float = param(0.1, "at most one integrated scan per this period [s]")
+    map_update_interval: float = param(2.0, "published map refresh period [s]")
+    l_hit: float = param(0.85, "log-odds added to the cell of a beam's end point")
+    l_miss: float = param(0.4, "log-odds removed from each cell a beam passes through")
+    l_clamp: float = param(5.0, "log-odds are clamped to [-l_clamp, l_clamp]")
+
+
+@dataclasses.dataclass(frozen=True)
+class NavConfig:
+    """move_base with NavFn on the robot's own published map, and a path follower."""
+
+    inflation_radius: float = param(0.55, "costmap inflation radius [m]")
+    cost_scaling: float = param(10.0, "inflation cost decay rate [1/m] (cost_scaling_factor)")
+    unknown_cost: float = param(253.0, "navfn cost of an unknown cell (allow_unknown)")
+    neutral_cost: float = param(50.0, "navfn cost of a free cell far from obstacles")
+    goal_tolerance: float = param(0.5, "distance at which a goal is reached [m]")
+    lookahead: float = param(0.6, "path follower carrot distance [m]")
+    turn_in_place: float = param(0.6, "heading error above which the robot turns in place [rad]")
+    progress_timeout: float = param(30.0, "abort when the robot moved < progress_distance in this [s]")
+    progress_distance: float = param(0.5, "see progress_timeout [m] (oscillation_distance)")
+    blocked_replan: float = param(2.0, "replan around teammates after being blocked this long [s]")
+
+
+@dataclasses.dataclass(frozen=True)
+class SimConfig:
+    """The loop: physics step, rates, stop rule."""
+
+    dt: float = param(0.1, "physics step [s] of simulated time")
+    merge_hz: float = param(2.0, "merged map refresh rate [Hz]")
+    eval_hz: float = param(2.0, "evaluator rate [Hz]")
+    stop_at: float = param(0.95, "completeness at which the run ends as 'explored'")
+    max_time: float = param(1800.0, "simulated time limit [s] ('time_limit')")
+    stall_time: float = param(120.0, "'stalled' after this long [s] without a newly known cell "
+                              "while no robot has an active goal")
+
+
+SECTIONS: dict[str, type] = {
+    "robot": RobotConfig,
+    "lidar": LidarConfig,
+    "mapping": MappingConfig,
+    "nav": NavConfig,
+    "sim": SimConfig,
+}
+
+
+@dataclasses.dataclass(frozen=True)
+class Scenario:
+    """Everything that decides one run. Same scenario + same seed = same result."""
+
+    world: str = "office"
+    start: str = "near"
+    robots: int = 3
+    strategy: str = "nearest"
+    seed: int = 1
+    strategy_params: tuple[tuple[str, Any], ...] = ()
+    robot: RobotConfig = RobotConfig()
+    lidar: LidarConfig = LidarConfig()
+    mapping: MappingConfig = MappingConfig()
+    nav: NavConfig = NavConfig()
+    sim: SimConfig = SimConfig()
+    run_name: str = ""
+
+    def name(self) -> str:
+        """``[WORLD]_[TYPE]_[CODE]_[RUN]`` like the seed (RUN is the seed), unless ``run_name``."""
+        if self.run_name:
+            return self.run_name
+        world = Path(self.world).stem if self.world.endswith((".yaml", ".yml")) else self.world
+        start = self.start if self.start in ("near", "far") else "custom"
+        return f"{world}_{start}_{self.strategy}_{self.seed}"
+
+    def strategy_overrides(self) -> dict[str, Any]:
+        return dict(self.strategy_params)
+
+    def to_dict(self) -> dict[str, Any]:
+        """A plain, YAML/JSON-ready view (the inverse of :func:`scenario_from_dict`)."""
+        out: dict[str, Any] = {
+            "world": self.world,
+            "start": self.start,
+            "robots": self.robots,
+            "strategy": self.strategy,
+            "seed": self.seed,
+            "strategy_params": dict(self.strategy_params),
+        }
+        for name in SECTIONS:
+            out[name] = dataclasses.asdict(getattr(self, name))
+        return out
+
+
+TOP_KEYS = ("world", "start", "robots", "strategy", "seed", "run_name")
+
+
+def _set_top(scenario: Scenario, key: str, value: Any) -> Scenario:
+    if key in ("robots", "seed"):
+        try:
+            number = int(value)
+        except (TypeError, ValueError):
+            raise ParameterError(f"{key}: {value!r} is not a valid int") from None
+        if key == "robots" and number < 1:
+            raise ParameterError(f"robots: need at least 1 robot, got {number}")
+        return dataclasses.replace(scenario, **{key: number})
+    return dataclasses.replace(scenario, **{key: str(value)})
+
+
+def apply_settings(scenario: Scenario, settings: dict[str, Any]) -> Scenario:
+    """Apply ``{"section.key": value}`` settings (and top-level keys) to ``scenario``.
+
+    A key without a section that is not a top-level key is a parameter of the scenario's
+    strategy (``c_weight=3``); ``cfe.c_weight=3`` names the strategy explicitly. Strategy keys are
+    checked against the strategy's parameters when the strategy is built.
+
+    Raises:
+        ParameterError: an unknown section or key, or a value of the wrong type.
+    """
+    from mrexplore.strategies import REGISTRY  # the registry imports strategies lazily
+
+    section_changes: dict[str, dict[str, Any]] = {}
+    strategy_changes: dict[str, Any] = dict(scenario.strategy_params)
+    for raw_key, value in settings.items():
+        key = raw_key.strip()
+        if "." not in key:
+            if key in TOP_KEYS:
+                scenario = _set_top(scenario, key, value)
+            else:
+                strategy_changes[key] = value
+            continue
+        section, name = key.split(".", 1)
+        if section in SECTIONS:
+            section_changes.setdefault(section, {})[name] = value
+        elif section in REGISTRY or section == "strategy":
+            strategy_changes[name] = value
+        else:
+            choices = list(SECTIONS) + list(REGISTRY)
+            raise ParameterError(f"unknown section '{section}' in '{key}'"
+                                 f"{did_you_mean(section, choices)}")
+    changes: dict[str, Any] = {}
+    for section, values in section_changes.items():
+        changes[section] = replace_checked(getattr(scenario, section), values, section)
+    changes["strategy_params"] = tuple(sorted(strategy_changes.items()))
+    return dataclasses.replace(scenario, **changes)
+
+
+def parse_set_options(options: list[str]) -> dict[str, str]:
+    """``["a.b=1", "c=x"]`` -> ``{"a.b": "1", "c": "x"}``; refuses items without ``=``."""
+    settings: dict[str, str] = {}
+    for item in options:
+        if "=" not in item:
+            raise ParameterError(f"--set expects key=value, got '{item}'")
+        key, value = item.split("=", 1)
+        if not key.strip():
+            raise ParameterError(f"--set expects key=value, got '{item}'")
+        settings[key.strip()] = value.strip()
+    return settings
+
+
+def flatten(mapping: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    """``{"nav": {"goal_tolerance": 0.3}}`` -> ``{"nav.goal_tolerance": 0.3}``.
+
+    ``strategy_params`` and a mapping named after a strategy flatten to bare strategy keys.
+    """
+    flat: dict[str, Any] = {}
+    for key, value in mapping.items():
+        if isinstance(value, dict):
+            inner = "" if key == "strategy_params" else f"{prefix}{key}."
+            flat.update(flatten(value, inner))
+        else:
+            flat[f"{prefix}{key}"] = value
+    return flat
+
+
+def scenario_from_dict(data: dict[str, Any], base: Scenario | None = None) -> Scenario:
+    """Build a scenario from a (YAML) mapping; unknown keys are refused."""
+    if not isinstance(data, dict):
+        raise ParameterError("a scenario file must hold a mapping of keys to values")
+    return apply_settings(base or Scenario(), flatten(data))
+
+
+def load_scenario(path: str | Path, base: Scenario | None = None) -> Scenario:
+    """Read a scenario YAML file (same keys as :meth:`Scenario.to_dict`)."""
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text())
+    except FileNotFoundError:
+        raise ParameterError(f"scenario file not found: {path}") from None
+    except yaml.YAMLError as exc:
+        raise ParameterError(f"scenario file {path} is not valid YAML: {exc}") from None
+    return scenario_from_dict(data or {}, base)

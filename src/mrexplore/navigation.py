@@ -1,0 +1,193 @@
+"""Per-robot navigation, like move_base: a global plan on the robot's own map, a path follower, and
+goal statuses that strategies read.
+
+Status life cycle: a new goal is PENDING until the next navigation step plans it; with a path it is
+ACTIVE; within ``goal_tolerance`` it is SUCCEEDED and the robot stops; with no plan, or with less than
+``progress_distance`` moved in ``progress_timeout`` (move_base's oscillation timeout, recoveries off),
+it is ABORTED and the robot stops. The plan is redone when the goal changes and when a newly
+published map blocks the remaining path. A robot held up by a teammate for ``blocked_replan``
+seconds replans with the teammates' discs marked lethal.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from mrexplore.config import NavConfig, RobotConfig
+from mrexplore.grid import GridSpec, Point, Pose
+from mrexplore.planning import costmap, plan
+from mrexplore.strategies.base import GoalStatus
+
+_TURN_GAIN = 1.5  # [1/s] heading error -> turn rate while driving
+
+
+@dataclass(frozen=True)
+class Command:
+    """Velocity command [m/s], [rad/s]; ``stop`` zeroes the robot's speed at once (move_base's
+    zero twist when it has no valid trajectory or has arrived)."""
+
+    v: float
+    w: float
+    stop: bool = False
+
+
+STOP = Command(0.0, 0.0, True)
+
+
+def wrap(angle: float) -> float:
+    return math.atan2(math.sin(angle), math.cos(angle))
+
+
+class Navigator:
+    """One robot's navigation stack."""
+
+    def __init__(self, spec: GridSpec, robot: RobotConfig, nav: NavConfig):
+        self.spec = spec
+        self.robot = robot
+        self.nav = nav
+        self.goal: Point | None = None
+        self.status = GoalStatus.NONE
+        self.cost: np.ndarray | None = None
+        self.path: np.ndarray | None = None  # (n, 2) points [m]
+        self.path_cells: np.ndarray | None = None  # (n, 2) cells
+        self.index = 0
+        self.needs_plan = False
+        self.anchor: tuple[float, float, float] = (0.0, 0.0, 0.0)  # x, y, t of progress check
+        self.blocked_since: float | None = None
+        self.plans = 0
+
+    # -- goals -------------------------------------------------------------------------------
+    def send_goal(self, goal: Point, pose: Pose, t: float) -> None:
+        """Take a new goal; the same goal again keeps the current plan."""
+        if goal == self.goal and self.status in (GoalStatus.PENDING, GoalStatus.ACTIVE,
+                                                  GoalStatus.SUCCEEDED):
+            return
+        self.goal = goal
+        self.status = GoalStatus.PENDING
+        self.path = None
+        self.needs_plan = True
+        self.anchor = (pose.x, pose.y, t)
+        self.blocked_since = None
+
+    def cancel(self) -> None:
+        self.goal = None
+        self.status = GoalStatus.NONE
+        self.path = None
+        self.needs_plan = False
+
+    # -- maps --------------------------------------------------------------------------------
+    def update_map(self, published: np.ndarray) -> None:
+        """A newly published own map: new costmap; replan if the remaining path is now lethal."""
+        self.cost = costmap(published, self.spec.resolution, self.robot.radius, self.nav)
+        if self.status == GoalStatus.ACTIVE and self.path_cells is not None:
+            rest = self.path_cells[self.index:]
+            if not np.all(np.isfinite(self.cost[rest[:, 0], rest[:, 1]])):
+                self.needs_plan = True
+
+    def _plan(self, pose: Pose, teammates: list[tuple[float, float]]) -> bool:
+        assert self.goal is not None and self.cost is not None
+        spec = self.spec
+        start = spec.cell_of(pose.x, pose.y)
+        goal = spec.cell_of(self.goal.x, self.goal.y)
+        cost = self.cost
+        reach = int(math.ceil((self.robot.radius + spec.resolution) / spec.resolution))
+        window = cost[max(start[0] - reach, 0):start[0] + reach + 1,
+                      max(start[1] - reach, 0):start[1] + reach + 1]
+        if teammates or not np.all(np.isfinite(window)):
+            cost = cost.copy()
+            self._free_footprint(cost, start, reach)
+            for x, y in teammates:
+                self._mark_disc(cost, x, y, 2.0 * self.robot.radius)
+        self.plans += 1
+        cells = plan(cost, start, goal)
+        if cells is None:
+            return False
+        xs, ys = spec.point_of(cells[:, 0], cells[:, 1])
+        path = np.stack([xs, ys], axis=1)
+        path[-1] = (self.goal.x, self.goal.y)
+        self.path, self.path_cells, self.index = path, cells, 0
+        return True
+
+    def _free_footprint(self, cost: np.ndarray, start: tuple[int, int], reach: int) -> None:
+        """Let the robot leave the lethal zone it stands in (costmap_2d clears the footprint)."""
+        r0, c0 = max(start[0] - reach, 0), max(start[1] - reach, 0)
+        window = cost[r0:start[0] + reach + 1, c0:start[1] + reach + 1]
+        window[~np.isfinite(window)] = self.nav.unknown_cost
+
+    def _mark_disc(self, cost: np.ndarray, x: float, y: float, radius: float) -> None:
+        spec = self.spec
+        rows, cols = np.indices(cost.shape)
+        r_lo, c_lo = spec.cell_of(x - radius, y - radius)
+        r_hi, c_hi = spec.cell_of(x + radius, y + radius)
+        sl = (slice(max(r_lo, 0), r_hi + 1), slice(max(c_lo, 0), c_hi + 1))
+        px, py = spec.point_of(rows[sl], cols[sl])
+        window = cost[sl]
+        window[(px - x) ** 2 + (py - y) ** 2 <= radius**2] = np.inf
+
+    # -- control -----------------------------------------------------------------------------
+    def step(self, pose: Pose, t: float, teammates: list[tuple[float, float]],
+             blocked_by_robot: bool) -> Command:
+        """The velocity command for this step; updates the goal status."""
+        if self.status not in (GoalStatus.PENDING, GoalStatus.ACTIVE) or self.goal is None:
+            return STOP
+        if math.hypot(self.goal.x - pose.x, self.goal.y - pose.y) <= self.nav.goal_tolerance:
+            self.status = GoalStatus.SUCCEEDED
+            return STOP
+        if self._timed_out(pose, t):
+            self.status = GoalStatus.ABORTED
+            return STOP
+        replan_around = self._held_up(t, blocked_by_robot)
+        if self.needs_plan or replan_around:
+            self.needs_plan = False
+            if not self._plan(pose, teammates if replan_around else []):
+                self.status = GoalStatus.ABORTED
+                return STOP
+            self.status = GoalStatus.ACTIVE
+        return self._follow(pose)
+
+    def _held_up(self, t: float, blocked_by_robot: bool) -> bool:
+        if not blocked_by_robot:
+            self.blocked_since = None
+            return False
+        if self.blocked_since is None:
+            self.blocked_since = t
+        if t - self.blocked_since >= self.nav.blocked_replan:
+            self.blocked_since = t
+            return True
+        return False
+
+    def _timed_out(self, pose: Pose, t: float) -> bool:
+        ax, ay, at = self.anchor
+        if math.hypot(pose.x - ax, pose.y - ay) >= self.nav.progress_distance:
+            self.anchor = (pose.x, pose.y, t)
+            return False
+        return t - at >= self.nav.progress_timeout
+
+    def _follow(self, pose: Pose) -> Command:
+        assert self.path is not None
+        path = self.path
+        # 1. advance along the path to the point nearest the robot (never backwards)
+        ahead = path[self.index:self.index + 30]
+        d2 = (ahead[:, 0] - pose.x) ** 2 + (ahead[:, 1] - pose.y) ** 2
+        self.index += int(np.argmin(d2))
+        # 2. carrot: the first point at least `lookahead` away, else the path's end
+        rest = path[self.index:]
+        far = np.nonzero(np.hypot(rest[:, 0] - pose.x, rest[:, 1] - pose.y)
+                         >= self.nav.lookahead)[0]
+        carrot = rest[far[0]] if far.size else rest[-1]
+        error = wrap(math.atan2(carrot[1] - pose.y, carrot[0] - pose.x) - pose.yaw)
+        robot = self.robot
+        if abs(error) > self.nav.turn_in_place:
+            w = math.copysign(min(robot.w_max, max(robot.w_min_in_place, _TURN_GAIN * abs(error))),
+                              error)
+            return Command(0.0, w, True)
+        w = max(-robot.w_max, min(robot.w_max, _TURN_GAIN * error))
+        assert self.goal is not None
+        to_goal = math.hypot(self.goal.x - pose.x, self.goal.y - pose.y) - self.nav.goal_tolerance
+        brake = math.sqrt(2.0 * robot.acc_lin * max(to_goal, 0.0))
+        v = robot.v_max * (1.0 - abs(error) / self.nav.turn_in_place)
+        v = max(robot.v_min, min(v, brake + robot.v_min))
+        return Command(v, w, False)

@@ -1,0 +1,308 @@
+"""The simulation loop: one :class:`Simulation` owns all mutable state of a run.
+
+Each physics step of ``dt`` simulated seconds: (1) move every robot under its limits, refusing moves
+into walls or teammates; (2) sense and map where the scan trigger fires; (3) publish robot maps every
+``map_update_interval``; (4) merge at ``merge_hz``; (5) let the strategy decide at its ``rate_hz``;
+(6) navigate: plan, follow, update goal statuses; (7) evaluate at ``eval_hz`` and apply the stop rule.
+Rates are whole numbers of steps (periods are rounded to the step). Time is simulated time; wall
+time is measured apart and reported only.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from mrexplore import __version__
+from mrexplore.config import Scenario
+from mrexplore.errors import InputError, StrategyError
+from mrexplore.grid import FREE, OCCUPIED, OccupancyMap, Point, Pose
+from mrexplore.kinematics import disc_hits_cells, discs_overlap, integrate, limit_velocity
+from mrexplore.lidar import Lidar
+from mrexplore.mapping import RobotMap
+from mrexplore.merge import IDENTITY, Merger
+from mrexplore.metrics import Explorable, Trace, map_accuracy, map_overlap, summary
+from mrexplore.navigation import STOP, Command, Navigator
+from mrexplore.strategies import Observation, Strategy, TeamInfo, make_strategy
+from mrexplore.strategies.base import GoalStatus
+from mrexplore.worlds import World, load_world, resolve_starts
+
+ProgressFn = Callable[[float, float], None]
+
+
+@dataclass
+class RobotState:
+    """The simulator's view of one robot (true pose, velocities, travelled distance)."""
+
+    pose: Pose
+    belief: RobotMap
+    nav: Navigator
+    v: float = 0.0
+    w: float = 0.0
+    distance: float = 0.0
+    command: Command = STOP
+    scan_pose: Pose | None = None
+    scan_time: float = -math.inf
+    blocked_by_robot: bool = False
+
+
+@dataclass
+class RunResult:
+    """What a run produced: metrics (the metrics.json content), trace and final maps."""
+
+    scenario: Scenario
+    metrics: dict
+    trace: Trace
+    truth: OccupancyMap
+    robot_maps: list[np.ndarray] = field(default_factory=list)
+    merged: np.ndarray | None = None
+    start_poses: tuple[Pose, ...] = ()
+
+
+def _every(period_s: float, dt: float, what: str) -> int:
+    if not period_s > 0:
+        raise InputError(f"{what} must be positive, got {period_s}")
+    return max(1, int(round(period_s / dt)))
+
+
+class Simulation:
+    """A run of ``scenario``; call :meth:`run` once."""
+
+    def __init__(self, scenario: Scenario, world: World | None = None,
+                 strategy: Strategy | None = None, debug_dir: Path | None = None):
+        self.wall_start = time.perf_counter()
+        self.scenario = scenario
+        self.world = world if world is not None else load_world(scenario.world)
+        truth = self.world.truth
+        self.spec = spec = truth.spec
+        self.blocked = truth.data != FREE  # walls, and unknown truth cells of imported maps
+        self.starts = resolve_starts(self.world, scenario.start, scenario.robots,
+                                     scenario.robot.radius, scenario.seed)
+        self.strategy = strategy if strategy is not None else make_strategy(
+            scenario.strategy, scenario.strategy_overrides())
+        if debug_dir is not None:
+            if not hasattr(self.strategy, "enable_debug"):
+                raise InputError(f"strategy '{scenario.strategy}' has no debug output")
+            Path(debug_dir).mkdir(parents=True, exist_ok=True)
+            self.strategy.enable_debug(Path(debug_dir))
+        seeds = np.random.SeedSequence(scenario.seed).spawn(scenario.robots + 1)
+        self.strategy_rng = np.random.default_rng(seeds[0])
+        self.noise_rngs = [np.random.default_rng(s) for s in seeds[1:]]
+        self.lidar = Lidar(scenario.lidar)
+        self.robots = [
+            RobotState(pose=p, belief=RobotMap.empty(spec),
+                       nav=Navigator(spec, scenario.robot, scenario.nav))
+            for p in self.starts
+        ]
+        n = scenario.robots
+        self.merger = Merger(spec, [spec] * n, [IDENTITY] * n)
+        self.explorable = Explorable.of(truth.data, [spec.cell_of(p.x, p.y) for p in self.starts])
+        truth_known = np.count_nonzero((truth.data == FREE) | (truth.data == OCCUPIED))
+        self.seed_total_m2 = float(truth_known) * spec.resolution**2
+        sim = scenario.sim
+        self.dt = sim.dt
+        if not sim.dt > 0:
+            raise InputError(f"sim.dt must be positive, got {sim.dt}")
+        self.publish_every = _every(scenario.mapping.map_update_interval, sim.dt,
+                                    "mapping.map_update_interval")
+        self.merge_every = _every(1.0 / sim.merge_hz if sim.merge_hz > 0 else 0, sim.dt,
+                                  "sim.merge_hz")
+        self.eval_every = _every(1.0 / sim.eval_hz if sim.eval_hz > 0 else 0, sim.dt,
+                                 "sim.eval_hz")
+        rate = float(getattr(self.strategy, "rate_hz", 0.0))
+        self.decide_every = _every(1.0 / rate if rate > 0 else 0, sim.dt, "strategy rate_hz")
+        self.merged = np.full(spec.shape, -1, dtype=np.int8)
+        self.map_stamp = 0
+        self.trace = Trace(n_robots=n)
+        self.last_correct = -1
+        self.last_progress_t = 0.0
+
+    # -- phases ------------------------------------------------------------------------------
+    def _move(self) -> None:
+        cfg = self.scenario.robot
+        for i, robot in enumerate(self.robots):
+            cmd = robot.command
+            v, w = (0.0, robot.w) if cmd.stop else (robot.v, robot.w)
+            v, w = limit_velocity(v, w, cmd.v, cmd.w, cfg, self.dt)
+            if cmd.stop:
+                v = 0.0
+            new = integrate(robot.pose, v, w, self.dt)
+            others = [(r.pose.x, r.pose.y) for j, r in enumerate(self.robots) if j != i]
+            robot.blocked_by_robot = False
+            if disc_hits_cells(self.blocked, self.spec, new.x, new.y, cfg.radius):
+                robot.v, robot.w = 0.0, 0.0
+                continue
+            if discs_overlap(new.x, new.y, others, cfg.radius):
+                robot.v, robot.w = 0.0, 0.0
+                robot.blocked_by_robot = True
+                continue
+            robot.distance += math.hypot(new.x - robot.pose.x, new.y - robot.pose.y)
+            robot.pose, robot.v, robot.w = new, v, w
+
+    def _sense(self, t: float) -> None:
+        m = self.scenario.mapping
+        for i, robot in enumerate(self.robots):
+            last = robot.scan_pose
+            if last is not None:
+                if t - robot.scan_time < m.temporal_update - 1e-9:
+                    continue
+                moved = math.hypot(robot.pose.x - last.x, robot.pose.y - last.y)
+                turned = abs(math.remainder(robot.pose.yaw - last.yaw, math.tau))
+                if moved < m.linear_update and turned < m.angular_update:
+                    continue
+            scan = self.lidar.scan(self.blocked, self.spec, robot.pose, self.noise_rngs[i])
+            robot.belief.integrate(scan.x, scan.y, scan.angles, scan.ranges, m.used_range,
+                                   m.l_hit, m.l_miss, m.l_clamp)
+            robot.scan_pose, robot.scan_time = robot.pose, t
+
+    def _publish(self) -> None:
+        for robot in self.robots:
+            robot.nav.update_map(robot.belief.publish())
+        self.map_stamp += 1
+
+    def _merge(self) -> None:
+        merged = self.merger.merge([r.belief.published for r in self.robots])
+        merged.flags.writeable = False
+        self.merged = merged
+        self.map_stamp += 1
+
+    def _observation(self, t: float) -> Observation:
+        return Observation(
+            time=t, merged=self.merged,
+            robot_maps=tuple(r.belief.published for r in self.robots),
+            poses=tuple(r.pose for r in self.robots),
+            goals=tuple(r.nav.goal for r in self.robots),
+            statuses=tuple(r.nav.status for r in self.robots),
+            spec=self.spec, map_stamp=self.map_stamp,
+        )
+
+    def _decide(self, t: float) -> None:
+        name = self.scenario.strategy
+        try:
+            goals = self.strategy.decide(self._observation(t))
+        except Exception as exc:  # a user strategy may raise anything: the run records it
+            raise StrategyError(f"strategy '{name}' raised {type(exc).__name__}: {exc}") from exc
+        if not isinstance(goals, dict):
+            raise StrategyError(f"strategy '{name}' returned {type(goals).__name__}, not a dict")
+        for index, goal in goals.items():
+            if not isinstance(index, (int, np.integer)) or not 0 <= index < len(self.robots):
+                raise StrategyError(f"strategy '{name}' returned a goal for unknown robot {index!r}")
+            robot = self.robots[int(index)]
+            if goal is None:
+                robot.nav.cancel()
+                continue
+            point = self._check_goal(name, int(index), goal)
+            robot.nav.send_goal(point, robot.pose, t)
+
+    def _check_goal(self, name: str, index: int, goal) -> Point:
+        try:
+            x, y = float(goal[0]), float(goal[1])
+        except (TypeError, ValueError, IndexError):
+            raise StrategyError(f"strategy '{name}' returned {goal!r} for robot {index + 1}, "
+                                "not a point (x, y)") from None
+        if not (math.isfinite(x) and math.isfinite(y)) or not self.spec.contains_point(x, y):
+            x0, x1, y0, y1 = self.spec.bounds
+            raise StrategyError(f"strategy '{name}' returned goal ({x:.2f}, {y:.2f}) for robot "
+                                f"{index + 1}, off the map (x {x0:g}..{x1:g}, y {y0:g}..{y1:g})")
+        return Point(x, y)
+
+    def _navigate(self, t: float) -> None:
+        for i, robot in enumerate(self.robots):
+            mates = [(r.pose.x, r.pose.y) for j, r in enumerate(self.robots) if j != i]
+            robot.command = robot.nav.step(robot.pose, t, mates, robot.blocked_by_robot)
+
+    def _evaluate(self, t: float, progress: ProgressFn | None) -> str | None:
+        correct = self.explorable.correct(self.merged)
+        n = max(self.explorable.count, 1)
+        completeness = correct / n
+        known = int(np.count_nonzero(self.merged != -1))
+        area = known * self.spec.resolution**2
+        self.trace.add(t, completeness, area, area / self.seed_total_m2,
+                       [tuple(r.pose) for r in self.robots], [r.distance for r in self.robots])
+        if progress is not None:
+            progress(t, completeness)
+        if correct > self.last_correct:
+            self.last_correct, self.last_progress_t = correct, t
+        sim = self.scenario.sim
+        if completeness >= sim.stop_at:
+            return "explored"
+        if t >= sim.max_time - 1e-9:
+            return "time_limit"
+        idle = all(r.nav.status not in (GoalStatus.ACTIVE, GoalStatus.PENDING)
+                   for r in self.robots)
+        if idle and t - self.last_progress_t >= sim.stall_time:
+            return "stalled"
+        return None
+
+    # -- the loop ----------------------------------------------------------------------------
+    def run(self, progress: ProgressFn | None = None) -> RunResult:
+        """Run to a stop reason and return the result."""
+        n = len(self.robots)
+        team = TeamInfo(n_robots=n, start_poses=tuple(self.starts), spec=self.spec,
+                        robot_radius=self.scenario.robot.radius,
+                        sensor_range=min(self.scenario.mapping.used_range,
+                                         self.scenario.lidar.range_max),
+                        goal_tolerance=self.scenario.nav.goal_tolerance)
+        error = None
+        reason = None
+        step = 0
+        try:
+            self.strategy.reset(team, self.strategy_rng)
+            while reason is None:
+                t = step * self.dt
+                if step > 0:
+                    self._move()
+                self._sense(t)
+                if step % self.publish_every == 0:
+                    self._publish()
+                if step % self.merge_every == 0:
+                    self._merge()
+                if step % self.decide_every == 0:
+                    self._decide(t)
+                self._navigate(t)
+                if step % self.eval_every == 0:
+                    reason = self._evaluate(t, progress)
+                step += 1
+        except StrategyError as exc:
+            reason, error = "error", str(exc)
+            if not self.trace.time or self.trace.time[-1] != step * self.dt:
+                self._evaluate(step * self.dt, None)
+        return self._result(reason, error)
+
+    def _result(self, reason: str, error: str | None) -> RunResult:
+        sc = self.scenario
+        res2 = self.spec.resolution**2
+        area = float(np.count_nonzero(self.merged != -1)) * res2
+        robot_maps = [r.belief.published for r in self.robots]
+        metrics: dict = {
+            "world": self.world.name, "start": sc.start, "strategy": sc.strategy,
+            "robots": sc.robots, "seed": sc.seed, "run_name": sc.name(),
+            "stop_reason": reason, "complete": reason == "explored", "error": error,
+        }
+        metrics.update(summary(self.trace, sc.sim.stop_at, [r.distance for r in self.robots],
+                               area, area / self.seed_total_m2))
+        metrics["merged_free_m2"] = float(np.count_nonzero(self.merged == FREE)) * res2
+        metrics["merged_occupied_m2"] = float(np.count_nonzero(self.merged == OCCUPIED)) * res2
+        metrics["map_overlap"] = map_overlap(robot_maps, self.merged)
+        metrics["map_accuracy"] = map_accuracy(self.merged, self.world.truth.data)
+        metrics["explorable_cells"] = self.explorable.count
+        metrics["sim_time_s"] = self.trace.time[-1] if self.trace.time else 0.0
+        wall = time.perf_counter() - self.wall_start
+        metrics["wall_time_s"] = wall
+        metrics["real_time_factor"] = metrics["sim_time_s"] / wall if wall > 0 else None
+        metrics["version"] = __version__
+        metrics["start_poses"] = [list(p) for p in self.starts]
+        metrics["scenario"] = sc.to_dict()
+        return RunResult(scenario=sc, metrics=metrics, trace=self.trace, truth=self.world.truth,
+                         robot_maps=robot_maps, merged=self.merged, start_poses=self.starts)
+
+
+def run(scenario: Scenario, *, progress: ProgressFn | None = None,
+        debug_dir: Path | None = None) -> RunResult:
+    """Run ``scenario`` once (InputError for bad input before the run starts)."""
+    return Simulation(scenario, debug_dir=debug_dir).run(progress)

@@ -1,0 +1,154 @@
+"""Nearest-frontier exploration for a team (Yamauchi 1998, "Frontier-based exploration using
+multiple robots").
+
+Each robot heads for the reachable frontier cluster nearest to it by path on the merged map; no two
+robots take the same cluster (pairs are taken greedily, shortest path first). A robot keeps its goal
+while the goal is still on a frontier and its navigation is under way; a goal that aborted is
+avoided by that robot for ``blacklist_time`` seconds.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+from scipy import ndimage
+
+from mrexplore.frontiers import frontier_clusters
+from mrexplore.grid import OCCUPIED, UNKNOWN, Point
+from mrexplore.params import param
+from mrexplore.planning import clearance, distance_field
+from mrexplore.strategies.base import GoalStatus, Observation, TeamInfo
+
+
+@dataclasses.dataclass(frozen=True)
+class NearestParams:
+    rate_hz: float = param(1.0, "decisions per simulated second [Hz]")
+    min_cluster: int = param(3, "smallest frontier cluster considered [cells]")
+    keep_radius: float = param(0.3, "a goal stays valid while a frontier cell is this close [m]")
+    blacklist_time: float = param(60.0, "an aborted goal is avoided this long [s]")
+    blacklist_radius: float = param(0.5, "around an aborted goal [m]")
+    clearance: float = param(0.2, "path cells need this clearance to mapped walls [m]")
+
+
+class Nearest:
+    """Greedy nearest-frontier assignment on the merged map."""
+
+    def __init__(self, params: NearestParams):
+        self.params = params
+        self.rate_hz = params.rate_hz
+        self.team: TeamInfo | None = None
+        self.blacklist: list[list[tuple[float, float, float]]] = []
+
+    def reset(self, team: TeamInfo, rng: np.random.Generator) -> None:
+        self.team = team
+        self.blacklist = [[] for _ in range(team.n_robots)]
+
+    def decide(self, obs: Observation) -> dict[int, Point | None]:
+        assert self.team is not None
+        p = self.params
+        self._update_blacklist(obs)
+        labels, n = frontier_clusters(obs.merged, p.min_cluster)
+        keep = self._keepers(obs, labels)
+        taken = {int(labels[c]) for c in keep.values() if labels[c] > 0}
+        free_robots = [i for i in range(self.team.n_robots) if i not in keep]
+        if n == 0 or not free_robots:
+            return {}
+        cost = self._cost(obs.merged)
+        candidates = []
+        for i in free_robots:
+            for dist, lab, cell in self._nearest_clusters(obs, i, cost, labels, n):
+                candidates.append((dist, i, lab, cell))
+        candidates.sort()
+        goals: dict[int, Point | None] = {}
+        for _, i, lab, cell in candidates:
+            if i in goals or lab in taken:
+                continue
+            taken.add(lab)
+            goals[i] = Point(*obs.spec.point_of(*cell))
+        for i in free_robots:
+            if i not in goals and obs.goals[i] is not None:
+                goals[i] = None
+        return {i: g for i, g in goals.items() if g != obs.goals[i]}
+
+    def _update_blacklist(self, obs: Observation) -> None:
+        for i, status in enumerate(obs.statuses):
+            goal = obs.goals[i]
+            entries = [e for e in self.blacklist[i] if obs.time - e[2] < self.params.blacklist_time]
+            if status == GoalStatus.ABORTED and goal is not None and not any(
+                    (e[0], e[1]) == (goal.x, goal.y) for e in entries):
+                entries.append((goal.x, goal.y, obs.time))
+            self.blacklist[i] = entries
+
+    def _keepers(self, obs: Observation, labels: np.ndarray) -> dict[int, tuple[int, int]]:
+        """Robots whose current goal is still worth following, with the goal's cell."""
+        keep = {}
+        reach = max(1, int(round(self.params.keep_radius / obs.spec.resolution)))
+        for i, goal in enumerate(obs.goals):
+            if goal is None or obs.statuses[i] not in (GoalStatus.ACTIVE, GoalStatus.PENDING):
+                continue
+            r, c = obs.spec.cell_of(goal.x, goal.y)
+            window = labels[max(r - reach, 0):r + reach + 1, max(c - reach, 0):c + reach + 1]
+            if window.any():
+                keep[i] = (r, c)
+        return keep
+
+    def _cost(self, merged: np.ndarray) -> np.ndarray:
+        """Step costs over known free space with clearance; unknown and walls are impassable."""
+        assert self.team is not None
+        res = self.team.spec.resolution
+        cost = np.ones(merged.shape)
+        cost[(merged == UNKNOWN) | (merged == OCCUPIED)] = np.inf
+        cost[clearance(merged, res) < self.params.clearance] = np.inf
+        return cost
+
+    def _nearest_clusters(self, obs: Observation, i: int, cost: np.ndarray, labels: np.ndarray,
+                          n: int) -> list[tuple[float, int, tuple[int, int]]]:
+        """Up to ``n_robots`` nearest clusters of robot ``i``: (path cost, label, nearest cell)."""
+        assert self.team is not None
+        pose = obs.poses[i]
+        start = obs.spec.cell_of(pose.x, pose.y)
+        window = (slice(max(start[0] - 2, 0), start[0] + 3), slice(max(start[1] - 2, 0), start[1] + 3))
+        if not np.all(np.isfinite(cost[window])):
+            cost = cost.copy()  # let the robot leave the narrow spot it stands in
+            cost[window][obs.merged[window] != OCCUPIED] = 1.0
+        usable = labels.copy()
+        usable[~np.isfinite(cost)] = 0
+        self._apply_blacklist(obs, i, usable)
+        self._drop_near(obs, i, usable)
+        dist, _ = distance_field(cost, start, usable, max_labels=self.team.n_robots)
+        reached = (usable > 0) & np.isfinite(dist)
+        if not reached.any():
+            return []
+        found = np.unique(usable[reached])
+        best = ndimage.minimum_position(np.where(reached, dist, np.inf), usable, found)
+        out = []
+        for lab, cell in zip(found, best, strict=True):
+            out.append((float(dist[cell]), int(lab), (int(cell[0]), int(cell[1]))))
+        return out
+
+    def _drop_near(self, obs: Observation, i: int, usable: np.ndarray) -> None:
+        """Frontier cells within the goal tolerance would count as reached before being seen."""
+        assert self.team is not None
+        pose, res = obs.poses[i], obs.spec.resolution
+        reach = int(math.ceil(self.team.goal_tolerance / res)) + 1
+        r, c = obs.spec.cell_of(pose.x, pose.y)
+        sl = (slice(max(r - reach, 0), r + reach + 1), slice(max(c - reach, 0), c + reach + 1))
+        rows, cols = np.indices(usable.shape)
+        xs, ys = obs.spec.point_of(rows[sl], cols[sl])
+        near = np.hypot(xs - pose.x, ys - pose.y) <= self.team.goal_tolerance
+        usable[sl][near] = 0
+
+    def _apply_blacklist(self, obs: Observation, i: int, usable: np.ndarray) -> None:
+        reach = int(math.ceil(self.params.blacklist_radius / obs.spec.resolution))
+        for x, y, _ in self.blacklist[i]:
+            r, c = obs.spec.cell_of(x, y)
+            usable[max(r - reach, 0):r + reach + 1, max(c - reach, 0):c + reach + 1] = 0
+
+
+def register_all(register) -> None:
+    from mrexplore.strategies import StrategySpec
+
+    register(StrategySpec("nearest", "each robot to its nearest reachable frontier cluster "
+                          "(Yamauchi 1998), no cluster shared", NearestParams, Nearest))
