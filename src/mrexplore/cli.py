@@ -152,19 +152,19 @@ def world_stats(map_yaml: Annotated[str, typer.Argument(help="map_server .yaml o
 def strategies(name: Annotated[str | None, typer.Argument(help="show this one's parameters")] = None):
     """List the strategies, or one strategy's parameters with defaults and meaning."""
     from mrexplore.params import describe
-    from mrexplore.strategies import REGISTRY, strategy_params
+    from mrexplore.strategies import all_specs, get_spec, strategy_params
 
     if name is None:
         table = Table("strategy", "what it does")
-        for key in sorted(REGISTRY):
-            table.add_row(key, REGISTRY[key].summary)
+        for key, spec in sorted(all_specs().items()):
+            table.add_row(key, spec.summary)
         out_console.print(table)
         return
     try:
         params = strategy_params(name)
     except InputError as exc:
         raise fail(str(exc)) from None
-    table = Table("parameter", "default", "meaning", title=f"{name}: {REGISTRY[name].summary}")
+    table = Table("parameter", "default", "meaning", title=f"{name}: {get_spec(name).summary}")
     for key, value, text in describe(params):
         table.add_row(key, json.dumps(value) if not isinstance(value, str) else value, text)
     out_console.print(table)

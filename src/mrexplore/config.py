@@ -51,9 +51,12 @@ class MappingConfig:
     angular_update: float = param(0.01, "integrate a scan after turning this much [rad]")
     temporal_update: float = param(0.1, "at most one integrated scan per this period [s]")
     map_update_interval: float = param(2.0, "published map refresh period [s]")
-    l_hit: float = param(0.85, "log-odds added to the cell of a beam's end point")
-    l_miss: float = param(0.4, "log-odds removed from each cell a beam passes through")
-    l_clamp: float = param(5.0, "log-odds are clamped to [-l_clamp, l_clamp]")
+    hit_extension: float = param(0.02, "end point taken this far beyond the range [m] "
+                                 "(2 x noise sigma; 0 = gmapping's rule, walls thicken)")
+    l_hit: float = param(1.2, "log-odds added to the cell of a beam's end point")
+    l_miss: float = param(0.4, "log-odds removed from each cell a beam passes through "
+                          "(l_hit = 3 l_miss: occupied when hits / visits > 0.25, like gmapping)")
+    l_clamp: float = param(20.0, "log-odds are clamped to [-l_clamp, l_clamp]")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -162,7 +165,9 @@ def apply_settings(scenario: Scenario, settings: dict[str, Any]) -> Scenario:
     Raises:
         ParameterError: an unknown section or key, or a value of the wrong type.
     """
-    from mrexplore.strategies import REGISTRY  # the registry imports strategies lazily
+    from mrexplore.strategies import known_names
+
+    strategy_names = known_names()
 
     section_changes: dict[str, dict[str, Any]] = {}
     strategy_changes: dict[str, Any] = dict(scenario.strategy_params)
@@ -177,10 +182,10 @@ def apply_settings(scenario: Scenario, settings: dict[str, Any]) -> Scenario:
         section, name = key.split(".", 1)
         if section in SECTIONS:
             section_changes.setdefault(section, {})[name] = value
-        elif section in REGISTRY or section == "strategy":
+        elif section in strategy_names or section == "strategy":
             strategy_changes[name] = value
         else:
-            choices = list(SECTIONS) + list(REGISTRY)
+            choices = list(SECTIONS) + strategy_names
             raise ParameterError(f"unknown section '{section}' in '{key}'"
                                  f"{did_you_mean(section, choices)}")
     changes: dict[str, Any] = {}

@@ -7,11 +7,10 @@ are the 8-connected components of frontier cells.
 from __future__ import annotations
 
 import numpy as np
-from scipy import ndimage
 
 from mrexplore.grid import FREE, UNKNOWN
+from mrexplore.imaging import label8
 
-_EIGHT = np.ones((3, 3), dtype=bool)
 
 
 def frontier_mask(grid: np.ndarray) -> np.ndarray:
@@ -38,7 +37,7 @@ def frontier_clusters(grid: np.ndarray, min_size: int = 1) -> tuple[np.ndarray, 
     Returns:
         ``(labels, n)``: int32 (rows, cols) with 1..n for the kept clusters, 0 elsewhere.
     """
-    labels, n = ndimage.label(frontier_mask(grid), structure=_EIGHT)
+    labels, n = label8(frontier_mask(grid))
     if n == 0:
         return labels.astype(np.int32), 0
     sizes = np.bincount(labels.ravel())

@@ -11,8 +11,8 @@ from typing import NamedTuple
 import numpy as np
 
 from mrexplore.config import LidarConfig
-from mrexplore.grid import GridSpec, Pose
-from mrexplore.raycast import beam_angles, cast_rays
+from mrexplore.grid import Pose
+from mrexplore.raycast import RayCaster, beam_angles
 
 
 class Scan(NamedTuple):
@@ -31,9 +31,8 @@ class Lidar:
         self.config = config
         self.relative_angles = beam_angles(config.beams, math.radians(config.fov_deg))
 
-    def scan(self, blocked: np.ndarray, spec: GridSpec, pose: Pose,
-             rng: np.random.Generator) -> Scan:
-        """Scan the truth ``blocked`` (bool (rows, cols)) from ``pose``.
+    def scan(self, caster: RayCaster, pose: Pose, rng: np.random.Generator) -> Scan:
+        """Scan the truth held by ``caster`` from ``pose``.
 
         Noise is added to every return; returns outside ``[range_min, range_max]`` become ``inf``.
         """
@@ -41,8 +40,7 @@ class Lidar:
         sx = pose.x + c.offset_x * math.cos(pose.yaw)
         sy = pose.y + c.offset_x * math.sin(pose.yaw)
         angles = self.relative_angles + pose.yaw
-        ranges = cast_rays(blocked, spec.origin_x, spec.origin_y, spec.resolution, sx, sy,
-                           angles, c.range_max)
+        ranges = caster.cast(sx, sy, angles, c.range_max)
         if c.noise_sigma > 0.0:
             ranges = ranges + rng.normal(0.0, c.noise_sigma, size=ranges.shape)
         ranges[(ranges < c.range_min) | (ranges > c.range_max)] = np.inf

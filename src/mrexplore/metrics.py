@@ -8,12 +8,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import ndimage
 
 from mrexplore.grid import FREE, OCCUPIED, UNKNOWN
+from mrexplore.imaging import dilate8, label8
 
 THRESHOLDS = (0.5, 0.75, 0.9, 0.95, 0.99)
-_EIGHT = np.ones((3, 3), dtype=bool)
 
 
 def explorable_mask(truth: np.ndarray, start_cells: list[tuple[int, int]]) -> np.ndarray:
@@ -22,10 +21,10 @@ def explorable_mask(truth: np.ndarray, start_cells: list[tuple[int, int]]) -> np
     Free truth cells 8-connected to a start cell, plus the occupied cells 8-adjacent to them.
     """
     free = truth == FREE
-    labels, _ = ndimage.label(free, structure=_EIGHT)
+    labels, _ = label8(free)
     start_labels = {int(labels[r, c]) for r, c in start_cells if labels[r, c] > 0}
     reachable = np.isin(labels, sorted(start_labels)) if start_labels else np.zeros_like(free)
-    walls = ndimage.binary_dilation(reachable, structure=_EIGHT) & (truth == OCCUPIED)
+    walls = dilate8(reachable) & (truth == OCCUPIED)
     return reachable | walls
 
 

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from mrexplore.config import NavConfig, RobotConfig
-from mrexplore.grid import GridSpec, Point, Pose
+from mrexplore.grid import OCCUPIED, GridSpec, Point, Pose
 from mrexplore.planning import costmap, plan
 from mrexplore.strategies.base import GoalStatus
 
@@ -50,7 +50,13 @@ class Navigator:
         self.nav = nav
         self.goal: Point | None = None
         self.status = GoalStatus.NONE
+        self.map: np.ndarray | None = None
         self.cost: np.ndarray | None = None
+        # cells whose centre lies within (radius + res / 2) of a cell centre: a wall there is lethal
+        reach = int(math.ceil(robot.radius / spec.resolution + 0.5))
+        dr, dc = np.mgrid[-reach:reach + 1, -reach:reach + 1]
+        near = np.hypot(dr, dc) * spec.resolution < robot.radius + spec.resolution / 2.0
+        self._lethal_offsets = np.stack([dr[near], dc[near]], axis=1)
         self.path: np.ndarray | None = None  # (n, 2) points [m]
         self.path_cells: np.ndarray | None = None  # (n, 2) cells
         self.index = 0
@@ -80,19 +86,37 @@ class Navigator:
 
     # -- maps --------------------------------------------------------------------------------
     def update_map(self, published: np.ndarray) -> None:
-        """A newly published own map: new costmap; replan if the remaining path is now lethal."""
-        self.cost = costmap(published, self.spec.resolution, self.robot.radius, self.nav)
+        """A newly published own map; replan if it makes the remaining path lethal.
+
+        The full costmap is built only when a plan is needed.
+        """
+        self.map = published
+        self.cost = None
         if self.status == GoalStatus.ACTIVE and self.path_cells is not None:
-            rest = self.path_cells[self.index:]
-            if not np.all(np.isfinite(self.cost[rest[:, 0], rest[:, 1]])):
+            if self._lethal_on(self.path_cells[self.index:]):
                 self.needs_plan = True
 
+    def _lethal_on(self, cells: np.ndarray) -> bool:
+        """True if any of ``cells`` (n, 2) lies closer than the robot radius to a mapped wall."""
+        assert self.map is not None
+        rows = cells[:, :1] + self._lethal_offsets[:, 0]
+        cols = cells[:, 1:] + self._lethal_offsets[:, 1]
+        inside = (rows >= 0) & (rows < self.spec.rows) & (cols >= 0) & (cols < self.spec.cols)
+        values = self.map[np.where(inside, rows, 0), np.where(inside, cols, 0)]
+        return bool(np.any(inside & (values == OCCUPIED)))
+
+    def _costmap(self) -> np.ndarray:
+        if self.cost is None:
+            assert self.map is not None
+            self.cost = costmap(self.map, self.spec.resolution, self.robot.radius, self.nav)
+        return self.cost
+
     def _plan(self, pose: Pose, teammates: list[tuple[float, float]]) -> bool:
-        assert self.goal is not None and self.cost is not None
+        assert self.goal is not None
         spec = self.spec
         start = spec.cell_of(pose.x, pose.y)
         goal = spec.cell_of(self.goal.x, self.goal.y)
-        cost = self.cost
+        cost = self._costmap()
         reach = int(math.ceil((self.robot.radius + spec.resolution) / spec.resolution))
         window = cost[max(start[0] - reach, 0):start[0] + reach + 1,
                       max(start[1] - reach, 0):start[1] + reach + 1]

@@ -10,15 +10,12 @@ minus half a cell), so a path through non-lethal cells keeps the robot's disc of
 
 from __future__ import annotations
 
-import heapq
-import math
-
-import numba
 import numpy as np
-from scipy import ndimage
 
+from mrexplore import _kernels
 from mrexplore.config import NavConfig
 from mrexplore.grid import OCCUPIED, UNKNOWN
+from mrexplore.imaging import distance_to
 
 # costmap_2d: INSCRIBED_INFLATED_OBSTACLE - 1; navfn: COST_FACTOR
 _INFLATED_MAX = 252.0
@@ -33,7 +30,7 @@ def clearance(grid: np.ndarray, resolution: float) -> np.ndarray:
     occupied = grid == OCCUPIED
     if not occupied.any():
         return np.full(grid.shape, np.inf, dtype=np.float32)
-    centre = ndimage.distance_transform_edt(~occupied) * resolution
+    centre = distance_to(occupied) * resolution
     return np.maximum(centre - resolution / 2.0, 0.0).astype(np.float32)
 
 
@@ -55,8 +52,9 @@ def costmap(grid: np.ndarray, resolution: float, radius: float, nav: NavConfig) 
     return cost
 
 
-@numba.njit(cache=True)
-def dijkstra(cost, start_r, start_c, goal_r, goal_c, stop_labels, labels, max_labels):
+def dijkstra(cost: np.ndarray, start: tuple[int, int], goal: tuple[int, int] = (-1, -1),
+             labels: np.ndarray | None = None, max_labels: int = 0
+             ) -> tuple[np.ndarray, np.ndarray]:
     """Shortest 8-connected paths from one start cell over step costs.
 
     Moving into cell ``v`` costs ``cost[v]`` times the step length in cells (1 or sqrt 2);
@@ -64,59 +62,20 @@ def dijkstra(cost, start_r, start_c, goal_r, goal_c, stop_labels, labels, max_la
 
     Args:
         cost: float64 (rows, cols).
-        start_r, start_c: start cell.
-        goal_r, goal_c: stop as soon as this cell is settled (pass -1, -1 for none).
-        stop_labels: if True, stop once cells of ``max_labels`` distinct positive ``labels`` are
-            settled (the nearest ``max_labels`` regions have been found).
-        labels: int32 (rows, cols), region labels (0 = none); only read when ``stop_labels``.
-        max_labels: see ``stop_labels``.
+        start: start cell (row, col).
+        goal: stop as soon as this cell is settled ((-1, -1): none).
+        labels: int32 (rows, cols) region labels (0 = none); with ``max_labels > 0`` the search
+            stops once cells of ``max_labels`` distinct labels are settled (the nearest regions).
+        max_labels: see ``labels``.
 
     Returns:
-        ``(dist, parent)``: float64 (rows, cols) path cost, ``inf`` where not reached; int64 flat
-        index of each settled cell's predecessor (-1 for the start and unreached cells).
+        ``(dist, parent)``: float64 (rows, cols) path cost, ``inf`` where not settled or reached;
+        int64 (rows * cols,) flat index of each cell's predecessor (-1: start or unreached).
     """
-    rows, cols = cost.shape
-    dist = np.full((rows, cols), np.inf)
-    parent = np.full(rows * cols, -1, dtype=np.int64)
-    done = np.zeros((rows, cols), dtype=np.bool_)
-    seen = np.zeros(labels.max() + 1 if stop_labels else 1, dtype=np.bool_)
-    n_seen = 0
-    dr = np.array([-1, -1, -1, 0, 0, 1, 1, 1])
-    dc = np.array([-1, 0, 1, -1, 1, -1, 0, 1])
-    step = np.array([math.sqrt(2.0), 1.0, math.sqrt(2.0), 1.0, 1.0, math.sqrt(2.0), 1.0,
-                     math.sqrt(2.0)])
-    dist[start_r, start_c] = 0.0
-    queue = [(0.0, start_r * cols + start_c)]
-    while len(queue) > 0:
-        d, flat = heapq.heappop(queue)
-        r = flat // cols
-        c = flat - r * cols
-        if done[r, c]:
-            continue
-        done[r, c] = True
-        if r == goal_r and c == goal_c:
-            break
-        if stop_labels:
-            lab = labels[r, c]
-            if lab > 0 and not seen[lab]:
-                seen[lab] = True
-                n_seen += 1
-                if n_seen >= max_labels:
-                    break
-        for k in range(8):
-            nr = r + dr[k]
-            nc = c + dc[k]
-            if nr < 0 or nr >= rows or nc < 0 or nc >= cols or done[nr, nc]:
-                continue
-            w = cost[nr, nc]
-            if not (w < np.inf):
-                continue
-            nd = d + w * step[k]
-            if nd < dist[nr, nc]:
-                dist[nr, nc] = nd
-                parent[nr * cols + nc] = flat
-                heapq.heappush(queue, (nd, nr * cols + nc))
-    return dist, parent
+    lab = _NO_LABELS if labels is None or max_labels <= 0 else np.ascontiguousarray(
+        labels, dtype=np.int32)
+    return _kernels.dijkstra(np.ascontiguousarray(cost, dtype=np.float64), start[0], start[1],
+                             goal[0], goal[1], lab, max_labels)
 
 
 _NO_LABELS = np.zeros((1, 1), dtype=np.int32)
@@ -125,9 +84,7 @@ _NO_LABELS = np.zeros((1, 1), dtype=np.int32)
 def distance_field(cost: np.ndarray, start: tuple[int, int], labels: np.ndarray | None = None,
                    max_labels: int = 0) -> tuple[np.ndarray, np.ndarray]:
     """Path costs from ``start`` to every cell (see :func:`dijkstra`), optionally cut short."""
-    use_labels = labels is not None and max_labels > 0
-    lab = labels.astype(np.int32, copy=False) if use_labels else _NO_LABELS
-    return dijkstra(cost, start[0], start[1], -1, -1, use_labels, lab, max(max_labels, 1))
+    return dijkstra(cost, start, (-1, -1), labels, max_labels)
 
 
 def extract_path(parent: np.ndarray, cols: int, goal: tuple[int, int]) -> np.ndarray:
@@ -147,7 +104,7 @@ def plan(cost: np.ndarray, start: tuple[int, int], goal: tuple[int, int]) -> np.
     rows, cols = cost.shape
     if not (0 <= goal[0] < rows and 0 <= goal[1] < cols) or not np.isfinite(cost[goal]):
         return None
-    dist, parent = dijkstra(cost, start[0], start[1], goal[0], goal[1], False, _NO_LABELS, 1)
+    dist, parent = dijkstra(cost, start, goal)
     if not np.isfinite(dist[goal]):
         return None
     return extract_path(parent, cols, goal)

@@ -26,6 +26,7 @@ from mrexplore.kinematics import disc_hits_cells, discs_overlap, integrate, limi
 from mrexplore.lidar import Lidar
 from mrexplore.mapping import RobotMap
 from mrexplore.merge import IDENTITY, Merger
+from mrexplore.raycast import RayCaster
 from mrexplore.metrics import Explorable, Trace, map_accuracy, map_overlap, summary
 from mrexplore.navigation import STOP, Command, Navigator
 from mrexplore.strategies import Observation, Strategy, TeamInfo, make_strategy
@@ -81,6 +82,7 @@ class Simulation:
         truth = self.world.truth
         self.spec = spec = truth.spec
         self.blocked = truth.data != FREE  # walls, and unknown truth cells of imported maps
+        self.caster = RayCaster(self.blocked, spec)
         self.starts = resolve_starts(self.world, scenario.start, scenario.robots,
                                      scenario.robot.radius, scenario.seed)
         self.strategy = strategy if strategy is not None else make_strategy(
@@ -155,9 +157,8 @@ class Simulation:
                 turned = abs(math.remainder(robot.pose.yaw - last.yaw, math.tau))
                 if moved < m.linear_update and turned < m.angular_update:
                     continue
-            scan = self.lidar.scan(self.blocked, self.spec, robot.pose, self.noise_rngs[i])
-            robot.belief.integrate(scan.x, scan.y, scan.angles, scan.ranges, m.used_range,
-                                   m.l_hit, m.l_miss, m.l_clamp)
+            scan = self.lidar.scan(self.caster, robot.pose, self.noise_rngs[i])
+            robot.belief.integrate(scan.x, scan.y, scan.angles, scan.ranges, m)
             robot.scan_pose, robot.scan_time = robot.pose, t
 
     def _publish(self) -> None:

@@ -25,6 +25,9 @@ from mrexplore.strategies.base import (
 
 __all__ = [
     "REGISTRY",
+    "all_specs",
+    "get_spec",
+    "known_names",
     "DebugSink",
     "GoalStatus",
     "Observation",
@@ -59,6 +62,10 @@ class StrategySpec:
 
 REGISTRY: dict[str, StrategySpec] = {}
 
+# Built-in strategies register themselves when first asked for, so a run imports only the
+# strategy it uses (a strategy may pull in heavy dependencies).
+_BUILTIN_MODULES = {"nearest": "nearest", "cfe": "cfe", "cfe-thesis": "cfe", "rrt": "rrt"}
+
 
 def register(spec: StrategySpec) -> StrategySpec:
     """Add ``spec`` to the registry (a later registration of the same name replaces it)."""
@@ -66,13 +73,34 @@ def register(spec: StrategySpec) -> StrategySpec:
     return spec
 
 
+def _load_builtin(module_name: str) -> None:
+    import importlib
+
+    module = importlib.import_module(f"mrexplore.strategies.{module_name}")
+    module.register_all(register)
+
+
+def known_names() -> list[str]:
+    """Every strategy name: the built-ins and whatever was registered."""
+    return sorted(set(_BUILTIN_MODULES) | set(REGISTRY))
+
+
+def all_specs() -> dict[str, StrategySpec]:
+    """Every strategy, importing the built-ins that were not loaded yet."""
+    for module_name in sorted(set(_BUILTIN_MODULES.values())):
+        _load_builtin(module_name)
+    return dict(REGISTRY)
+
+
 def get_spec(name: str) -> StrategySpec:
+    if name not in REGISTRY and name in _BUILTIN_MODULES:
+        _load_builtin(_BUILTIN_MODULES[name])
     try:
         return REGISTRY[name]
     except KeyError:
+        names = known_names()
         raise ParameterError(
-            f"unknown strategy '{name}'{did_you_mean(name, REGISTRY)}; "
-            f"known: {', '.join(sorted(REGISTRY))}"
+            f"unknown strategy '{name}'{did_you_mean(name, names)}; known: {', '.join(names)}"
         ) from None
 
 
@@ -86,13 +114,3 @@ def strategy_params(name: str, overrides: dict[str, Any] | None = None):
 def make_strategy(name: str, overrides: dict[str, Any] | None = None) -> Strategy:
     """A fresh strategy ``name`` with parameter ``overrides`` (checked, with "did you mean")."""
     return get_spec(name).factory(strategy_params(name, overrides))
-
-
-def _register_builtins() -> None:
-    from mrexplore.strategies import cfe, nearest, rrt
-
-    for module in (nearest, cfe, rrt):
-        module.register_all(register)
-
-
-_register_builtins()

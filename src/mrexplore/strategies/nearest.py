@@ -13,7 +13,6 @@ import dataclasses
 import math
 
 import numpy as np
-from scipy import ndimage
 
 from mrexplore.frontiers import frontier_clusters
 from mrexplore.grid import OCCUPIED, UNKNOWN, Point
@@ -121,12 +120,13 @@ class Nearest:
         reached = (usable > 0) & np.isfinite(dist)
         if not reached.any():
             return []
-        found = np.unique(usable[reached])
-        best = ndimage.minimum_position(np.where(reached, dist, np.inf), usable, found)
-        out = []
-        for lab, cell in zip(found, best, strict=True):
-            out.append((float(dist[cell]), int(lab), (int(cell[0]), int(cell[1]))))
-        return out
+        flat = np.flatnonzero(reached)
+        labs, d = usable.ravel()[flat], dist.ravel()[flat]
+        order = np.lexsort((flat, d, labs))  # per label: nearest first, then lowest index
+        first = order[np.r_[True, labs[order][1:] != labs[order][:-1]]]
+        cols = obs.spec.cols
+        return [(float(d[k]), int(labs[k]), (int(flat[k] // cols), int(flat[k] % cols)))
+                for k in first]
 
     def _drop_near(self, obs: Observation, i: int, usable: np.ndarray) -> None:
         """Frontier cells within the goal tolerance would count as reached before being seen."""

@@ -1,0 +1,18 @@
+"""Builds the compiled kernels; everything else is in pyproject.toml."""
+
+import numpy
+from Cython.Build import cythonize
+from setuptools import Extension, setup
+
+extensions = [
+    Extension(
+        "mrexplore._kernels",
+        ["src/mrexplore/_kernels.pyx"],
+        include_dirs=[numpy.get_include()],
+        define_macros=[("NPY_NO_DEPRECATED_API", "NPY_1_7_API_VERSION")],
+        extra_compile_args=["-O3"],
+        language="c++",
+    )
+]
+
+setup(ext_modules=cythonize(extensions, language_level=3))

@@ -1,0 +1,351 @@
+# cython: language_level=3, boundscheck=False, wraparound=False, cdivision=True, initializedcheck=False
+# distutils: language = c++
+"""Compiled hot kernels: lidar ray casting, scan integration, grid Dijkstra.
+
+Compiled ahead of time (Cython) rather than just in time, so a short run does not pay a JIT
+start-up cost. Each kernel has a plain, slow reference twin in ``tests/reference.py`` that the tests
+compare it with on seeded random scenes. Public wrappers with docstrings live in
+:mod:`mrexplore.raycast`, :mod:`mrexplore.mapping` and :mod:`mrexplore.planning`.
+
+All positions are in *cell units* here: ``(px, py) = ((x - origin_x) / res, (y - origin_y) / res)``,
+so cell ``(row, col) = (floor(py), floor(px))``.
+"""
+
+import numpy as np
+
+cimport numpy as cnp
+from libc.math cimport INFINITY, cos, fabs, floor, sin, sqrt
+from libcpp.pair cimport pair
+from libcpp.queue cimport priority_queue
+
+cnp.import_array()
+
+# A jump of the distance-field march is only taken when the clearance exceeds this many cells;
+# below it the exact cell walk takes over (the walk is cheaper than re-seeding the march).
+cdef double MARCH_MIN = 2.5
+
+
+cdef inline double first_boundary(double p, double d) noexcept nogil:
+    """Ray parameter to the first cell boundary of coordinate ``p`` moving with speed ``d``."""
+    if d > 0:
+        return (floor(p) + 1.0 - p) / d
+    if d < 0:
+        return (floor(p) - p) / d
+    return INFINITY
+
+
+cdef double cast_one(const unsigned char* blocked, const float* clear, Py_ssize_t rows,
+                     Py_ssize_t cols, double px, double py, double dx, double dy,
+                     double t_max) noexcept nogil:
+    """Ray parameter [cells] at which the ray first enters a blocked cell, or INFINITY."""
+    cdef double t = 0.0, t_x, t_y, dt_x, dt_y, x, y, jump
+    cdef Py_ssize_t row, col, idx
+    cdef int step_c = 1 if dx > 0 else -1
+    cdef int step_r = 1 if dy > 0 else -1
+    cdef Py_ssize_t step_i = step_r * cols
+    dt_x = fabs(1.0 / dx) if dx != 0 else INFINITY
+    dt_y = fabs(1.0 / dy) if dy != 0 else INFINITY
+    row = <Py_ssize_t>floor(py)
+    col = <Py_ssize_t>floor(px)
+    if row < 0 or row >= rows or col < 0 or col >= cols:
+        return INFINITY
+    idx = row * cols + col
+    if blocked[idx]:
+        return 0.0
+    while True:
+        # 1. open space: jump by the clearance, which no blocked cell lies within
+        jump = clear[idx]
+        if jump > MARCH_MIN:
+            t += jump - 1.5
+            if t > t_max:
+                return INFINITY
+            x = px + t * dx
+            y = py + t * dy
+            if x < 0 or y < 0:
+                return INFINITY
+            row = <Py_ssize_t>y  # truncation = floor for y >= 0
+            col = <Py_ssize_t>x
+            if row >= rows or col >= cols:
+                return INFINITY
+            idx = row * cols + col
+            continue
+        # 2. near walls: the exact cell walk from the current point
+        x = px + t * dx
+        y = py + t * dy
+        t_x = t + first_boundary(x, dx)
+        t_y = t + first_boundary(y, dy)
+        while True:
+            if t_x < t_y:
+                t = t_x
+                col += step_c
+                idx += step_c
+                t_x += dt_x
+                if col < 0 or col >= cols:
+                    return INFINITY
+            elif t_y < t_x:
+                t = t_y
+                row += step_r
+                idx += step_i
+                t_y += dt_y
+                if row < 0 or row >= rows:
+                    return INFINITY
+            else:
+                # 3. exact corner: both side cells close the diagonal gap
+                t = t_x
+                if t > t_max:
+                    return INFINITY
+                if 0 <= col + step_c < cols and blocked[idx + step_c]:
+                    return t
+                if 0 <= row + step_r < rows and blocked[idx + step_i]:
+                    return t
+                col += step_c
+                row += step_r
+                idx += step_c + step_i
+                t_x += dt_x
+                t_y += dt_y
+                if row < 0 or row >= rows or col < 0 or col >= cols:
+                    return INFINITY
+            if blocked[idx]:
+                return t if t <= t_max else INFINITY
+            if t > t_max:
+                return INFINITY
+            if clear[idx] > MARCH_MIN + 1.0:
+                break
+
+
+def cast_rays(const unsigned char[:, ::1] blocked, const float[:, ::1] clear, double px,
+              double py, const double[::1] angles, double t_max):
+    """Ray parameters [cells] to the first blocked cell for each beam (``inf``: none)."""
+    cdef Py_ssize_t i, n = angles.shape[0]
+    cdef Py_ssize_t rows = blocked.shape[0], cols = blocked.shape[1]
+    if clear.shape[0] != rows or clear.shape[1] != cols:
+        raise ValueError("blocked and clear grids differ in shape")
+    out = np.empty(n, dtype=np.float64)
+    cdef double[::1] res = out
+    cdef const unsigned char* bp = &blocked[0, 0]
+    cdef const float* cp = &clear[0, 0]
+    with nogil:
+        for i in range(n):
+            res[i] = cast_one(bp, cp, rows, cols, px, py, cos(angles[i]), sin(angles[i]), t_max)
+    return out
+
+
+def integrate_scan(float[:, ::1] logodds, double px, double py, const double[::1] angles,
+                   const double[::1] reach, double l_hit, double l_miss, double l_clamp):
+    """Add one scan to a log-odds grid in place; ``nan`` marks a cell never observed.
+
+    ``reach[i]`` is beam i's end point distance [cells] (``inf`` or ``nan``: skip the beam). Every
+    cell the beam passes through before the end point's cell gets ``-l_miss``; that cell gets
+    ``+l_hit``; values are clamped to ``[-l_clamp, l_clamp]``; a ``nan`` cell starts from 0.
+    """
+    cdef Py_ssize_t rows = logodds.shape[0], cols = logodds.shape[1]
+    cdef Py_ssize_t i, row, col, end_r, end_c, r0, c0, idx, step_i
+    cdef double dx, dy, t_x, t_y, dt_x, dt_y, value, length
+    cdef int step_c, step_r
+    cdef float* lp = &logodds[0, 0]
+    cdef float old
+    r0 = <Py_ssize_t>floor(py)
+    c0 = <Py_ssize_t>floor(px)
+    with nogil:
+        for i in range(angles.shape[0]):
+            length = reach[i]
+            if not (length < INFINITY):
+                continue
+            dx = cos(angles[i])
+            dy = sin(angles[i])
+            end_r = <Py_ssize_t>floor(py + dy * length)
+            end_c = <Py_ssize_t>floor(px + dx * length)
+            row = r0
+            col = c0
+            step_c = 1 if dx > 0 else -1
+            step_r = 1 if dy > 0 else -1
+            step_i = step_r * cols
+            idx = row * cols + col
+            t_x = first_boundary(px, dx)
+            t_y = first_boundary(py, dy)
+            dt_x = fabs(1.0 / dx) if dx != 0 else INFINITY
+            dt_y = fabs(1.0 / dy) if dy != 0 else INFINITY
+            while 0 <= row < rows and 0 <= col < cols:
+                old = lp[idx]
+                if old != old:  # never observed
+                    old = 0.0
+                if row == end_r and col == end_c:
+                    value = old + l_hit
+                    lp[idx] = value if value < l_clamp else l_clamp
+                    break
+                value = old - l_miss
+                lp[idx] = value if value > -l_clamp else -l_clamp
+                if t_x < t_y:
+                    if t_x > length:
+                        break
+                    col += step_c
+                    idx += step_c
+                    t_x += dt_x
+                elif t_y < t_x:
+                    if t_y > length:
+                        break
+                    row += step_r
+                    idx += step_i
+                    t_y += dt_y
+                else:
+                    if t_x > length:
+                        break
+                    col += step_c
+                    row += step_r
+                    idx += step_c + step_i
+                    t_x += dt_x
+                    t_y += dt_y
+
+
+ctypedef pair[double, Py_ssize_t] Entry
+
+
+def dijkstra(const double[:, ::1] cost, Py_ssize_t start_r, Py_ssize_t start_c, Py_ssize_t goal_r,
+             Py_ssize_t goal_c, const int[:, ::1] labels, int max_labels):
+    """8-connected shortest paths; see :func:`mrexplore.planning.dijkstra`."""
+    cdef Py_ssize_t rows = cost.shape[0], cols = cost.shape[1]
+    dist_arr = np.full((rows, cols), np.inf)
+    parent_arr = np.full(rows * cols, -1, dtype=np.int64)
+    done_arr = np.zeros((rows, cols), dtype=np.uint8)
+    cdef int n_labels = max_labels > 0 and labels.shape[0] == rows and labels.shape[1] == cols
+    seen_arr = np.zeros(int(np.max(labels)) + 1 if n_labels else 1, dtype=np.uint8)
+    cdef double[:, ::1] dist = dist_arr
+    cdef long long[::1] parent = parent_arr
+    cdef unsigned char[:, ::1] done = done_arr
+    cdef unsigned char[::1] seen = seen_arr
+    cdef int dr[8]
+    cdef int dc[8]
+    cdef double step[8]
+    cdef int k, lab, n_seen = 0
+    cdef Py_ssize_t r, c, nr, nc, flat
+    cdef double d, nd, w
+    cdef priority_queue[Entry] queue
+    dr[:] = [-1, -1, -1, 0, 0, 1, 1, 1]
+    dc[:] = [-1, 0, 1, -1, 1, -1, 0, 1]
+    step[:] = [sqrt(2.0), 1.0, sqrt(2.0), 1.0, 1.0, sqrt(2.0), 1.0, sqrt(2.0)]
+    dist[start_r, start_c] = 0.0
+    queue.push(Entry(-0.0, start_r * cols + start_c))
+    with nogil:
+        while not queue.empty():
+            d = -queue.top().first
+            flat = queue.top().second
+            queue.pop()
+            r = flat // cols
+            c = flat - r * cols
+            if done[r, c]:
+                continue
+            done[r, c] = 1
+            if r == goal_r and c == goal_c:
+                break
+            if n_labels:
+                lab = labels[r, c]
+                if lab > 0 and not seen[lab]:
+                    seen[lab] = 1
+                    n_seen += 1
+                    if n_seen >= max_labels:
+                        break
+            for k in range(8):
+                nr = r + dr[k]
+                nc = c + dc[k]
+                if nr < 0 or nr >= rows or nc < 0 or nc >= cols or done[nr, nc]:
+                    continue
+                w = cost[nr, nc]
+                if not (w < INFINITY):
+                    continue
+                nd = d + w * step[k]
+                if nd < dist[nr, nc]:
+                    dist[nr, nc] = nd
+                    parent[nr * cols + nc] = flat
+                    queue.push(Entry(-nd, nr * cols + nc))
+    return dist_arr, parent_arr
+
+
+# Stands for "no feature" in the distance transform: finite, so the parabola arithmetic stays
+# defined, and far beyond any squared distance on a real grid (1e10 cells across).
+cdef double FAR = 1e20
+
+
+cdef void edt_1d(const double* f, Py_ssize_t n, double* d, Py_ssize_t* v, double* z) noexcept nogil:
+    """Squared distance transform of one line (Felzenszwalb & Huttenlocher 2012)."""
+    cdef Py_ssize_t q, k = 0
+    cdef double s
+    v[0] = 0
+    z[0] = -INFINITY
+    z[1] = INFINITY
+    for q in range(1, n):
+        s = ((f[q] + q * q) - (f[v[k]] + v[k] * v[k])) / (2.0 * q - 2.0 * v[k])
+        while s <= z[k]:
+            k -= 1
+            s = ((f[q] + q * q) - (f[v[k]] + v[k] * v[k])) / (2.0 * q - 2.0 * v[k])
+        k += 1
+        v[k] = q
+        z[k] = s
+        z[k + 1] = INFINITY
+    k = 0
+    for q in range(n):
+        while z[k + 1] < q:
+            k += 1
+        d[q] = (q - v[k]) * (q - v[k]) + f[v[k]]
+
+
+def distance_to(const unsigned char[:, ::1] feature):
+    """float64 (rows, cols): Euclidean distance [cells] from each cell centre to the nearest
+    feature cell centre (``inf`` where there is none)."""
+    cdef Py_ssize_t rows = feature.shape[0], cols = feature.shape[1], r, c
+    cdef Py_ssize_t n = rows if rows > cols else cols
+    out = np.empty((rows, cols), dtype=np.float64)
+    cdef double[:, ::1] g = out
+    f_arr = np.empty(n, dtype=np.float64)
+    d_arr = np.empty(n, dtype=np.float64)
+    z_arr = np.empty(n + 2, dtype=np.float64)
+    v_arr = np.empty(n, dtype=np.intp)
+    cdef double[::1] f = f_arr
+    cdef double[::1] d = d_arr
+    cdef double[::1] z = z_arr
+    cdef Py_ssize_t[::1] v = v_arr
+    with nogil:
+        for c in range(cols):  # 1. along columns
+            for r in range(rows):
+                f[r] = 0.0 if feature[r, c] else FAR
+            edt_1d(&f[0], rows, &d[0], &v[0], &z[0])
+            for r in range(rows):
+                g[r, c] = d[r]
+        for r in range(rows):  # 2. along rows, over the column results
+            for c in range(cols):
+                f[c] = g[r, c]
+            edt_1d(&f[0], cols, &d[0], &v[0], &z[0])
+            for c in range(cols):
+                g[r, c] = sqrt(d[c]) if d[c] < FAR / 2 else INFINITY
+    return out
+
+
+def label8(const unsigned char[:, ::1] mask):
+    """8-connected components of ``mask``: (int32 labels 1..n in raster order of first cell, n)."""
+    cdef Py_ssize_t rows = mask.shape[0], cols = mask.shape[1], r, c, rr, cc, top, flat
+    labels_arr = np.zeros((rows, cols), dtype=np.int32)
+    stack_arr = np.empty(rows * cols + 1, dtype=np.intp)
+    cdef int[:, ::1] labels = labels_arr
+    cdef Py_ssize_t[::1] stack = stack_arr
+    cdef int n = 0, a, b
+    with nogil:
+        for r in range(rows):
+            for c in range(cols):
+                if not mask[r, c] or labels[r, c]:
+                    continue
+                n += 1
+                labels[r, c] = n
+                top = 0
+                stack[0] = r * cols + c
+                while top >= 0:
+                    flat = stack[top]
+                    top -= 1
+                    rr = flat // cols
+                    cc = flat - rr * cols
+                    for a in range(-1, 2):
+                        for b in range(-1, 2):
+                            if 0 <= rr + a < rows and 0 <= cc + b < cols:
+                                if mask[rr + a, cc + b] and not labels[rr + a, cc + b]:
+                                    labels[rr + a, cc + b] = n
+                                    top += 1
+                                    stack[top] = (rr + a) * cols + cc + b
+    return labels_arr, n
