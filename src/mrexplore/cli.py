@@ -19,12 +19,25 @@ app = typer.Typer(add_completion=False, no_args_is_help=False,
 out_console = Console()
 err_console = Console(stderr=True)
 
-DEFAULT_STRATEGY = "nearest"
+DEFAULT_STRATEGY = "cfe"
 
 
 def fail(message: str) -> typer.Exit:
     err_console.print(f"[bold red]error:[/] {message}", highlight=False, soft_wrap=True)
     return typer.Exit(code=2)
+
+
+def use_plugins(paths: list[Path]) -> None:
+    """Load strategy plugin files here and, through the environment, in worker processes."""
+    import os
+
+    from mrexplore.strategies import PLUGINS_ENV, load_plugin
+
+    for path in paths:
+        load_plugin(path)
+    if paths:
+        current = [p for p in os.environ.get(PLUGINS_ENV, "").split(os.pathsep) if p]
+        os.environ[PLUGINS_ENV] = os.pathsep.join(current + [str(p.resolve()) for p in paths])
 
 
 def build_scenario(config: Path | None, options: dict, sets: list[str], params: Path | None):
@@ -58,10 +71,17 @@ def run(
     json_: Annotated[bool, typer.Option("--json", help="print metrics.json to stdout")] = False,
     quiet: Annotated[bool, typer.Option(help="no progress bar, no summary")] = False,
     debug: Annotated[Path | None, typer.Option(help="write the strategy's insides here")] = None,
+    plugin: Annotated[list[Path] | None, typer.Option(
+        help="a Python file that registers a strategy, repeatable")] = None,
 ) -> None:
-    """Run one exploration and write its files (default: office, near, 3 robots)."""
+    """Run one exploration and write its files (default: office, near, 3 robots, cfe)."""
     from mrexplore.outputs import metrics_json, write_run
     from mrexplore.simulation import Simulation
+
+    try:
+        use_plugins(plugin or [])
+    except InputError as exc:
+        raise fail(str(exc)) from None
 
     options = {"world": world, "start": start, "robots": robots, "strategy": strategy,
                "seed": seed, "sim.stop_at": stop_at, "sim.max_time": max_time}
@@ -92,7 +112,8 @@ def _run_with_progress(simulation, scenario, quiet: bool):
             bar.update(task, completed=t, c=completeness)
 
         result = simulation.run(progress)
-        bar.update(task, completed=scenario.sim.max_time)
+        end = result.metrics["sim_time_s"]
+        bar.update(task, total=max(end, 1e-9), completed=end)
     return result
 
 
@@ -181,3 +202,7 @@ _register_more()
 
 def main() -> None:
     app()
+
+
+if __name__ == "__main__":
+    main()

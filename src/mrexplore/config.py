@@ -73,6 +73,7 @@ class NavConfig:
     progress_timeout: float = param(30.0, "abort when the robot moved < progress_distance in this [s]")
     progress_distance: float = param(0.5, "see progress_timeout [m] (oscillation_distance)")
     blocked_replan: float = param(2.0, "replan around teammates after being blocked this long [s]")
+    blocked_memory: float = param(10.0, "after that, keep planning around teammates this long [s]")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -85,7 +86,7 @@ class SimConfig:
     stop_at: float = param(0.95, "completeness at which the run ends as 'explored'")
     max_time: float = param(1800.0, "simulated time limit [s] ('time_limit')")
     stall_time: float = param(120.0, "'stalled' after this long [s] without a newly known cell "
-                              "while no robot has an active goal")
+                              "while no robot has an active goal, or 3x this long in any case")
 
 
 SECTIONS: dict[str, type] = {
@@ -104,7 +105,7 @@ class Scenario:
     world: str = "office"
     start: str = "near"
     robots: int = 3
-    strategy: str = "nearest"
+    strategy: str = "cfe"
     seed: int = 1
     strategy_params: tuple[tuple[str, Any], ...] = ()
     robot: RobotConfig = RobotConfig()

@@ -22,6 +22,7 @@ from mrexplore.planning import costmap, plan
 from mrexplore.strategies.base import GoalStatus
 
 _TURN_GAIN = 1.5  # [1/s] heading error -> turn rate while driving
+_TIGHT_TIME = 1.0  # [s] of cell-by-cell path following after a refused move
 
 
 @dataclass(frozen=True)
@@ -63,6 +64,8 @@ class Navigator:
         self.needs_plan = False
         self.anchor: tuple[float, float, float] = (0.0, 0.0, 0.0)  # x, y, t of progress check
         self.blocked_since: float | None = None
+        self.avoid_until = -math.inf  # plan around teammates until then (after a hold-up)
+        self.tight_until = -math.inf  # follow the path cell by cell until then (after a bump)
         self.plans = 0
 
     # -- goals -------------------------------------------------------------------------------
@@ -71,12 +74,12 @@ class Navigator:
         if goal == self.goal and self.status in (GoalStatus.PENDING, GoalStatus.ACTIVE,
                                                   GoalStatus.SUCCEEDED):
             return
+        if self.status not in (GoalStatus.PENDING, GoalStatus.ACTIVE):
+            self.anchor = (pose.x, pose.y, t)  # a goal changed under way keeps the clock
         self.goal = goal
         self.status = GoalStatus.PENDING
         self.path = None
         self.needs_plan = True
-        self.anchor = (pose.x, pose.y, t)
-        self.blocked_since = None
 
     def cancel(self) -> None:
         self.goal = None
@@ -153,8 +156,14 @@ class Navigator:
 
     # -- control -----------------------------------------------------------------------------
     def step(self, pose: Pose, t: float, teammates: list[tuple[float, float]],
-             blocked_by_robot: bool) -> Command:
-        """The velocity command for this step; updates the goal status."""
+             blocked_by_robot: bool, bumped: bool = False) -> Command:
+        """The velocity command for this step; updates the goal status.
+
+        ``blocked_by_robot``: the last move was refused because of a teammate; ``bumped``: it was
+        refused because of a wall (the robot then follows its path cell by cell for a second).
+        """
+        if bumped or blocked_by_robot:
+            self.tight_until = t + _TIGHT_TIME
         if self.status not in (GoalStatus.PENDING, GoalStatus.ACTIVE) or self.goal is None:
             return STOP
         if math.hypot(self.goal.x - pose.x, self.goal.y - pose.y) <= self.nav.goal_tolerance:
@@ -166,11 +175,12 @@ class Navigator:
         replan_around = self._held_up(t, blocked_by_robot)
         if self.needs_plan or replan_around:
             self.needs_plan = False
-            if not self._plan(pose, teammates if replan_around else []):
+            avoid = replan_around or t < self.avoid_until
+            if not self._plan(pose, teammates if avoid else []):
                 self.status = GoalStatus.ABORTED
                 return STOP
             self.status = GoalStatus.ACTIVE
-        return self._follow(pose)
+        return self._follow(pose, t < self.tight_until)
 
     def _held_up(self, t: float, blocked_by_robot: bool) -> bool:
         if not blocked_by_robot:
@@ -180,6 +190,7 @@ class Navigator:
             self.blocked_since = t
         if t - self.blocked_since >= self.nav.blocked_replan:
             self.blocked_since = t
+            self.avoid_until = t + self.nav.blocked_memory
             return True
         return False
 
@@ -190,17 +201,18 @@ class Navigator:
             return False
         return t - at >= self.nav.progress_timeout
 
-    def _follow(self, pose: Pose) -> Command:
+    def _follow(self, pose: Pose, tight: bool) -> Command:
         assert self.path is not None
         path = self.path
         # 1. advance along the path to the point nearest the robot (never backwards)
         ahead = path[self.index:self.index + 30]
         d2 = (ahead[:, 0] - pose.x) ** 2 + (ahead[:, 1] - pose.y) ** 2
         self.index += int(np.argmin(d2))
-        # 2. carrot: the first point at least `lookahead` away, else the path's end
+        # 2. carrot: the first point at least `lookahead` away (the next cell after a bump, so
+        #    the robot does not cut the corner it just hit), else the path's end
         rest = path[self.index:]
-        far = np.nonzero(np.hypot(rest[:, 0] - pose.x, rest[:, 1] - pose.y)
-                         >= self.nav.lookahead)[0]
+        lookahead = self.spec.resolution if tight else self.nav.lookahead
+        far = np.nonzero(np.hypot(rest[:, 0] - pose.x, rest[:, 1] - pose.y) >= lookahead)[0]
         carrot = rest[far[0]] if far.size else rest[-1]
         error = wrap(math.atan2(carrot[1] - pose.y, carrot[0] - pose.x) - pose.yaw)
         robot = self.robot

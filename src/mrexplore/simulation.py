@@ -50,6 +50,7 @@ class RobotState:
     scan_pose: Pose | None = None
     scan_time: float = -math.inf
     blocked_by_robot: bool = False
+    bumped: bool = False
 
 
 @dataclass
@@ -135,13 +136,16 @@ class Simulation:
                 v = 0.0
             new = integrate(robot.pose, v, w, self.dt)
             others = [(r.pose.x, r.pose.y) for j, r in enumerate(self.robots) if j != i]
-            robot.blocked_by_robot = False
+            robot.blocked_by_robot = robot.bumped = False
             if disc_hits_cells(self.blocked, self.spec, new.x, new.y, cfg.radius):
-                robot.v, robot.w = 0.0, 0.0
-                continue
-            if discs_overlap(new.x, new.y, others, cfg.radius):
-                robot.v, robot.w = 0.0, 0.0
+                robot.bumped = True
+            elif discs_overlap(new.x, new.y, others, cfg.radius):
                 robot.blocked_by_robot = True
+            if robot.bumped or robot.blocked_by_robot:
+                # the move is refused; turning on the spot is always possible for a disc
+                robot.pose = Pose(robot.pose.x, robot.pose.y, new.yaw)
+                robot.v = 0.0
+                robot.w = w
                 continue
             robot.distance += math.hypot(new.x - robot.pose.x, new.y - robot.pose.y)
             robot.pose, robot.v, robot.w = new, v, w
@@ -215,7 +219,8 @@ class Simulation:
     def _navigate(self, t: float) -> None:
         for i, robot in enumerate(self.robots):
             mates = [(r.pose.x, r.pose.y) for j, r in enumerate(self.robots) if j != i]
-            robot.command = robot.nav.step(robot.pose, t, mates, robot.blocked_by_robot)
+            robot.command = robot.nav.step(robot.pose, t, mates, robot.blocked_by_robot,
+                                           robot.bumped)
 
     def _evaluate(self, t: float, progress: ProgressFn | None) -> str | None:
         correct = self.explorable.correct(self.merged)
@@ -236,7 +241,8 @@ class Simulation:
             return "time_limit"
         idle = all(r.nav.status not in (GoalStatus.ACTIVE, GoalStatus.PENDING)
                    for r in self.robots)
-        if idle and t - self.last_progress_t >= sim.stall_time:
+        quiet = t - self.last_progress_t
+        if (idle and quiet >= sim.stall_time) or quiet >= 3.0 * sim.stall_time:
             return "stalled"
         return None
 

@@ -5,13 +5,17 @@ A user strategy is one file and one registration::
     from mrexplore.strategies import StrategySpec, register
     register(StrategySpec("mine", "my coordination idea", MyParams, MyStrategy))
 
-``factory(params)`` must return a fresh :class:`~mrexplore.strategies.base.Strategy`.
+``factory(params)`` must return a fresh :class:`~mrexplore.strategies.base.Strategy`. The command
+line finds such a file with ``--plugin FILE.py``, which also puts it on ``MREXPLORE_PLUGINS``
+(paths separated by ``os.pathsep``) so that batch worker processes load it too.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import os
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 from mrexplore.params import ParameterError, did_you_mean, replace_checked
@@ -28,6 +32,7 @@ __all__ = [
     "all_specs",
     "get_spec",
     "known_names",
+    "load_plugin",
     "DebugSink",
     "GoalStatus",
     "Observation",
@@ -81,7 +86,8 @@ def _load_builtin(module_name: str) -> None:
 
 
 def known_names() -> list[str]:
-    """Every strategy name: the built-ins and whatever was registered."""
+    """Every strategy name: the built-ins, the plugins and whatever was registered."""
+    _load_env_plugins()
     return sorted(set(_BUILTIN_MODULES) | set(REGISTRY))
 
 
@@ -92,9 +98,42 @@ def all_specs() -> dict[str, StrategySpec]:
     return dict(REGISTRY)
 
 
+PLUGINS_ENV = "MREXPLORE_PLUGINS"
+_loaded_plugins: set[str] = set()
+
+
+def load_plugin(path: str | os.PathLike) -> None:
+    """Import a strategy file (it registers itself); each file is imported once."""
+    import importlib.util
+
+    file = Path(path).resolve()
+    if str(file) in _loaded_plugins:
+        return
+    if not file.is_file():
+        raise ParameterError(f"strategy plugin not found: {path}")
+    spec = importlib.util.spec_from_file_location(f"mrexplore_plugin_{file.stem}", file)
+    if spec is None or spec.loader is None:
+        raise ParameterError(f"strategy plugin {path} is not a Python file")
+    module = importlib.util.module_from_spec(spec)
+    try:
+        spec.loader.exec_module(module)
+    except Exception as exc:
+        raise ParameterError(f"strategy plugin {path} failed to import: "
+                             f"{type(exc).__name__}: {exc}") from None
+    _loaded_plugins.add(str(file))
+
+
+def _load_env_plugins() -> None:
+    for item in os.environ.get(PLUGINS_ENV, "").split(os.pathsep):
+        if item.strip():
+            load_plugin(item.strip())
+
+
 def get_spec(name: str) -> StrategySpec:
     if name not in REGISTRY and name in _BUILTIN_MODULES:
         _load_builtin(_BUILTIN_MODULES[name])
+    if name not in REGISTRY:
+        _load_env_plugins()
     try:
         return REGISTRY[name]
     except KeyError:

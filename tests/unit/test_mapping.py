@@ -1,0 +1,213 @@
+"""mapping: the compiled scan integration against its slow twin, the published map, RobotMap, and
+the property that a noise-free scan never marks a true wall free."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
+from reference import integrate_reference
+
+from mrexplore.config import MappingConfig
+from mrexplore.grid import FREE, OCCUPIED, UNKNOWN, GridSpec
+from mrexplore.mapping import RobotMap, integrate_scan, threshold_map
+from mrexplore.raycast import RayCaster, cast_rays
+
+CONFIG = MappingConfig()
+
+
+def random_start(rng, shape, clamp):
+    """Log-odds with about half the cells never observed (nan), the rest within the clamp."""
+    values = rng.uniform(-clamp, clamp, shape)
+    return np.where(rng.random(shape) < 0.5, np.nan, values).astype(np.float32)
+
+
+def random_ranges(rng, n, scale, used_range):
+    """Ranges [m] mixing short, long, beyond-used-range, exactly-used-range, inf and nan."""
+    ranges = rng.uniform(0.0, 1.5, n) * scale
+    kind = rng.random(n)
+    ranges[kind < 0.1] = np.inf
+    ranges[(kind >= 0.1) & (kind < 0.15)] = np.nan
+    ranges[(kind >= 0.15) & (kind < 0.2)] = used_range * rng.uniform(1.0001, 2.0)
+    ranges[(kind >= 0.2) & (kind < 0.22)] = used_range
+    return ranges
+
+
+# (seed, shape, resolution, hit_extension, l_clamp)
+SCENES = [
+    (0, (1, 30), 0.1, 0.02, 20.0),
+    (1, (30, 1), 0.1, 0.0, 20.0),
+    (2, (3, 3), 1.0, 0.3, 20.0),
+    (3, (12, 12), 0.05, 0.02, 1.0),  # a low clamp: the clamp is hit often
+    (4, (20, 25), 0.1, 0.0, 0.5),
+    (5, (20, 25), 0.25, 0.02, 20.0),
+    (6, (16, 9), 0.1, 0.1, 20.0),
+    (7, (24, 24), 0.1, 0.02, 2.0),
+]
+
+
+@pytest.mark.parametrize("scene", SCENES, ids=lambda s: f"seed{s[0]}-{s[1][0]}x{s[1][1]}")
+def test_integrate_scan_matches_the_reference_on_random_scans(scene):
+    seed, shape, resolution, extension, clamp = scene
+    rng = np.random.default_rng(seed)
+    spec = GridSpec(shape[0], shape[1], resolution, rng.uniform(-5, 5), rng.uniform(-5, 5))
+    size = max(shape) * resolution
+    config = MappingConfig(used_range=0.8 * size, hit_extension=extension, l_clamp=clamp)
+    start = random_start(rng, shape, clamp)
+    fast, slow = start.copy(), start.copy()
+    for _ in range(4):
+        # the sensor anywhere on the grid; beams may end inside, beyond the edge, or be skipped
+        sx = spec.origin_x + rng.random() * spec.width_m
+        sy = spec.origin_y + rng.random() * spec.height_m
+        angles = rng.uniform(-math.pi, math.pi, 60)
+        ranges = random_ranges(rng, 60, size, config.used_range)
+        integrate_scan(fast, spec, sx, sy, angles, ranges, config)
+        integrate_reference(slow, spec, sx, sy, angles, ranges, config)
+        assert fast.dtype == np.float32
+        np.testing.assert_array_equal(fast, slow)
+    assert not np.array_equal(fast, start, equal_nan=True)  # the scans did change the map
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_integrate_scan_matches_the_reference_on_cast_scans(seed):
+    # real scans: ranges from the ray caster on a random walled grid
+    rng = np.random.default_rng(100 + seed)
+    spec = GridSpec(20, 30, 0.1, rng.uniform(-3, 3), rng.uniform(-3, 3))
+    blocked = rng.random(spec.shape) < 0.08
+    blocked[0, :] = blocked[-1, :] = blocked[:, 0] = blocked[:, -1] = True
+    caster = RayCaster(blocked, spec)
+    config = dataclasses.replace(CONFIG, hit_extension=(0.0, 0.02)[seed % 2])
+    fast = np.full(spec.shape, np.nan, dtype=np.float32)
+    slow = fast.copy()
+    free = np.argwhere(~blocked)
+    for _ in range(3):
+        row, col = free[rng.integers(len(free))]
+        sx = spec.origin_x + (col + rng.random()) * spec.resolution
+        sy = spec.origin_y + (row + rng.random()) * spec.resolution
+        angles = rng.uniform(-math.pi, math.pi, 90)
+        ranges = caster.cast(sx, sy, angles, config.used_range)
+        ranges += rng.normal(0.0, 0.01, ranges.shape)  # lidar noise
+        integrate_scan(fast, spec, sx, sy, angles, ranges, config)
+        integrate_reference(slow, spec, sx, sy, angles, ranges, config)
+    np.testing.assert_array_equal(fast, slow)
+
+
+ROW = GridSpec(rows=1, cols=6, resolution=0.1, origin_x=0.0, origin_y=0.0)
+
+
+def test_a_beam_along_a_row_marks_misses_then_one_hit():
+    logodds = np.full(ROW.shape, np.nan, dtype=np.float32)
+    # from x = 0.05 a return at 0.35 m ends at x = 0.42 (0.02 m extension): cell 4
+    integrate_scan(logodds, ROW, 0.05, 0.05, np.array([0.0]), np.array([0.35]), CONFIG)
+    expected = np.array([[-0.4, -0.4, -0.4, -0.4, 1.2, np.nan]], dtype=np.float32)
+    np.testing.assert_array_equal(logodds, expected)
+    assert threshold_map(logodds).tolist() == [[FREE] * 4 + [OCCUPIED, UNKNOWN]]
+
+
+def test_skipped_beams_change_nothing():
+    logodds = np.full(ROW.shape, np.nan, dtype=np.float32)
+    config = dataclasses.replace(CONFIG, used_range=0.3)
+    ranges = np.array([np.inf, np.nan, 0.30001, 5.0])
+    integrate_scan(logodds, ROW, 0.05, 0.05, np.zeros(4), ranges, config)
+    assert np.isnan(logodds).all()
+    # a range exactly at used_range is integrated
+    integrate_scan(logodds, ROW, 0.05, 0.05, np.zeros(1), np.array([0.3]), config)
+    assert logodds[0, 3] == np.float32(1.2)
+
+
+def test_a_beam_leaving_the_grid_marks_misses_only():
+    logodds = np.full(ROW.shape, np.nan, dtype=np.float32)
+    integrate_scan(logodds, ROW, 0.15, 0.05, np.array([0.0]), np.array([4.0]), CONFIG)
+    expected = np.array([[np.nan, -0.4, -0.4, -0.4, -0.4, -0.4]], dtype=np.float32)
+    np.testing.assert_array_equal(logodds, expected)
+
+
+def test_repeated_scans_saturate_at_the_clamp():
+    config = dataclasses.replace(CONFIG, l_clamp=2.0)
+    logodds = np.full(ROW.shape, np.nan, dtype=np.float32)
+    for _ in range(20):
+        integrate_scan(logodds, ROW, 0.05, 0.05, np.array([0.0]), np.array([0.35]), config)
+    np.testing.assert_array_equal(logodds[0, :5], [-2.0, -2.0, -2.0, -2.0, 2.0])
+
+
+def test_noise_free_corner_graze_keeps_the_wall_occupied():
+    # The beam from the centre of (0, 0) meets the wall cell (0, 1) at (0.1, 0.099), 1 mm below
+    # its north-west corner, so it crosses that cell for only ~1.4 mm. The wall cell must end up
+    # occupied and the free cell (1, 1) behind the corner must not. With hit_extension = 0.02 the
+    # end point lands in (1, 1): the wall gets -l_miss (published free), (1, 1) gets +l_hit.
+    spec = GridSpec(rows=3, cols=3, resolution=0.1, origin_x=0.0, origin_y=0.0)
+    blocked = np.zeros(spec.shape, dtype=bool)
+    blocked[0, 1] = True
+    angles = np.array([math.atan2(0.049, 0.05)])
+    ranges = cast_rays(blocked, spec, 0.05, 0.05, angles, CONFIG.used_range)
+    assert ranges[0] == pytest.approx(math.hypot(0.05, 0.049), abs=1e-9)
+    logodds = np.full(spec.shape, np.nan, dtype=np.float32)
+    integrate_scan(logodds, spec, 0.05, 0.05, angles, ranges, CONFIG)
+    published = threshold_map(logodds)
+    assert published[0, 1] == OCCUPIED
+    assert published[1, 1] != OCCUPIED
+
+
+@st.composite
+def scenes(draw):
+    """A small random truth grid and a sensor point strictly inside one of its free cells."""
+    rows = draw(st.integers(2, 10))
+    cols = draw(st.integers(2, 10))
+    blocked = draw(hnp.arrays(bool, (rows, cols)))
+    free = np.argwhere(~blocked)
+    if len(free) == 0:
+        blocked[rows // 2, cols // 2] = False
+        free = np.argwhere(~blocked)
+    row, col = free[draw(st.integers(0, len(free) - 1))]
+    fx = draw(st.floats(0.001, 0.999))
+    fy = draw(st.floats(0.001, 0.999))
+    spec = GridSpec(rows, cols, 0.1, -0.4, 0.3)
+    sx = spec.origin_x + (col + fx) * spec.resolution
+    sy = spec.origin_y + (row + fy) * spec.resolution
+    angles = np.array(draw(st.lists(st.floats(-math.pi, math.pi), min_size=1, max_size=40)))
+    return blocked, spec, sx, sy, angles
+
+
+@pytest.mark.parametrize("extension", [0.0, 0.02])
+@settings(max_examples=100, deadline=None)
+@given(scene=scenes())
+def test_a_noise_free_scan_never_marks_a_true_wall_free(extension, scene):
+    blocked, spec, sx, sy, angles = scene
+    config = dataclasses.replace(CONFIG, hit_extension=extension)
+    ranges = RayCaster(blocked, spec).cast(sx, sy, angles, config.used_range)
+    logodds = np.full(spec.shape, np.nan, dtype=np.float32)
+    integrate_scan(logodds, spec, sx, sy, angles, ranges, config)
+    walls_marked_free = blocked & (logodds <= 0)
+    assert not walls_marked_free.any(), np.argwhere(walls_marked_free)
+
+
+def test_threshold_map():
+    logodds = np.array([[np.nan, -1.0, 0.0, 1e-6, 20.0]], dtype=np.float32)
+    published = threshold_map(logodds)
+    assert published.dtype == np.int8
+    # log-odds 0 (an even count of evidence) is free: occupied needs > 0
+    assert published.tolist() == [[UNKNOWN, FREE, FREE, OCCUPIED, OCCUPIED]]
+
+
+def test_robot_map_starts_unknown_and_publishes_read_only_snapshots():
+    robot_map = RobotMap.empty(ROW)
+    assert robot_map.logodds.dtype == np.float32 and np.isnan(robot_map.logodds).all()
+    assert (robot_map.published == UNKNOWN).all()
+    robot_map.integrate(0.05, 0.05, np.array([0.0]), np.array([0.35]), CONFIG)
+    # integrating does not publish: the snapshot is refreshed only by publish()
+    assert (robot_map.published == UNKNOWN).all()
+    first = robot_map.publish()
+    assert first is robot_map.published
+    assert first.tolist() == [[FREE] * 4 + [OCCUPIED, UNKNOWN]]
+    assert not first.flags.writeable
+    with pytest.raises(ValueError):
+        first[0, 0] = OCCUPIED
+    robot_map.integrate(0.05, 0.05, np.array([0.0]), np.array([0.45]), CONFIG)
+    second = robot_map.publish()
+    assert second is not first
+    assert first[0, 5] == UNKNOWN and second[0, 5] == OCCUPIED
