@@ -118,10 +118,10 @@ def best_of(fn, repeat: int) -> float:
 
 
 def kernels(repeat: int) -> list[tuple[str, float, float]]:
+    import reference
     from scipy import ndimage
     from scipy.sparse import csgraph
 
-    import reference
     from mrexplore.config import MappingConfig
     from mrexplore.imaging import distance_to, label8
     from mrexplore.mapping import integrate_scan

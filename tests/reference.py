@@ -55,6 +55,7 @@ def ray_hit_reference(blocked: np.ndarray, spec: GridSpec, sx: float, sy: float,
     ``max_range``. A ray that starts in a blocked cell returns 0; a ray that starts off the grid
     returns ``inf`` (like the kernel, which only walks the grid).
     """
+    sx, sy = float(sx), float(sy)  # Python floats: a tiny direction divides to inf, silently
     rows, cols = blocked.shape
     r0, c0 = _cell(spec, sx, sy)
     if not (0 <= r0 < rows and 0 <= c0 < cols):
@@ -70,32 +71,42 @@ def ray_hit_reference(blocked: np.ndarray, spec: GridSpec, sx: float, sy: float,
     return best if best <= max_range else math.inf
 
 
-def traversed_cells(spec: GridSpec, sx: float, sy: float, ex: float, ey: float
-                    ) -> list[tuple[int, int]]:
-    """Grid cells the segment from ``(sx, sy)`` to ``(ex, ey)`` crosses with positive length,
-    in the order the segment enters them (each cell's square clipped by the slab method)."""
-    dx, dy = ex - sx, ey - sy
+def ray_cells(spec: GridSpec, sx: float, sy: float, angle: float, length: float
+              ) -> list[tuple[float, float, int, int]]:
+    """``(t_in, t_out, row, col)`` of every grid cell the ray from ``(sx, sy)`` along ``angle``
+    crosses with positive length and enters at ``t_in <= length`` [m], in the order it enters
+    them (each cell's square clipped by the slab method; ``t_in`` is 0 for the start cell)."""
+    sx, sy = float(sx), float(sy)
+    dx, dy = math.cos(angle), math.sin(angle)
+    reach = length + 2.0 * spec.resolution
     r_a, c_a = _cell(spec, sx, sy)
-    r_b, c_b = _cell(spec, ex, ey)
-    hits = []
-    # only cells of the segment's bounding box can meet it; one cell of margin for rounding
+    r_b, c_b = _cell(spec, sx + reach * dx, sy + reach * dy)
+    cells = []
+    # only cells of the bounding box of the ray's first `reach` metres can be entered by `length`
     for row in range(max(min(r_a, r_b) - 1, 0), min(max(r_a, r_b) + 1, spec.rows - 1) + 1):
         for col in range(max(min(c_a, c_b) - 1, 0), min(max(c_a, c_b) + 1, spec.cols - 1) + 1):
             t_in, t_out = _slab(sx, sy, dx, dy, *_square(spec, row, col))
-            t_in, t_out = max(t_in, 0.0), min(t_out, 1.0)
-            if t_out > t_in:
-                hits.append((t_in, row, col))
-    hits.sort()
-    return [(row, col) for _, row, col in hits]
+            t_in = max(t_in, 0.0)
+            if t_out > t_in and t_in <= length:
+                cells.append((t_in, t_out, row, col))
+    cells.sort()
+    return cells
+
+
+# The kernel's tolerance [cells] for an entry parameter to count as "at" the measured range.
+AT_RANGE_CELLS = 1e-9
 
 
 def integrate_reference(logodds: np.ndarray, spec: GridSpec, sx: float, sy: float,
                         angles: np.ndarray, ranges: np.ndarray, config) -> None:
     """Twin of :func:`mrexplore.mapping.integrate_scan` (in place, float32 like the kernel).
 
-    Per beam: skipped unless ``range <= used_range``; end point ``s + (range + hit_extension) d``;
-    every crossed cell before the end point's cell gets ``-l_miss``, the end point's cell (if on
-    the grid) ``+l_hit``; clamped to ``[-l_clamp, l_clamp]``; a ``nan`` cell starts from 0.
+    Per beam, with the sensor on the grid: skipped unless ``range <= used_range``. Going along
+    the cells the beam crosses, in order, the *hit cell* is the first one that the beam enters at
+    or after the measured range (but not the start cell), or else the one holding the end point
+    ``range + hit_extension``; every cell before it gets ``-l_miss``, it gets ``+l_hit``; a beam
+    that leaves the grid first has no hit. Values are clamped to ``[-l_clamp, l_clamp]``; a
+    ``nan`` cell starts from 0.
     """
 
     def add(row: int, col: int, delta: float) -> None:
@@ -104,19 +115,16 @@ def integrate_reference(logodds: np.ndarray, spec: GridSpec, sx: float, sy: floa
             old = 0.0
         logodds[row, col] = min(max(old + delta, -config.l_clamp), config.l_clamp)
 
-    for angle, measured in zip(angles, ranges, strict=True):
+    at_range = AT_RANGE_CELLS * spec.resolution
+    for angle, measured in zip(angles.tolist(), ranges.tolist(), strict=True):
         if not measured <= config.used_range:
             continue
-        length = measured + config.hit_extension
-        ex = sx + length * math.cos(angle)
-        ey = sy + length * math.sin(angle)
-        end = _cell(spec, ex, ey)
-        for cell in traversed_cells(spec, sx, sy, ex, ey):
-            if cell == end:
+        end = measured + config.hit_extension
+        for t_in, t_out, row, col in ray_cells(spec, sx, sy, angle, end):
+            if (t_in >= measured - at_range and t_in > 0.0) or t_out > end:
+                add(row, col, config.l_hit)
                 break
-            add(*cell, -config.l_miss)
-        if 0 <= end[0] < spec.rows and 0 <= end[1] < spec.cols:
-            add(*end, config.l_hit)
+            add(row, col, -config.l_miss)
 
 
 def dijkstra_reference(cost: np.ndarray, start: tuple[int, int]) -> np.ndarray:

@@ -130,17 +130,24 @@ def cast_rays(const unsigned char[:, ::1] blocked, const float[:, ::1] clear, do
     return out
 
 
+# Entry parameters within this many cells before the measured range count as "at" the range.
+cdef double AT_RANGE = 1e-9
+
+
 def integrate_scan(float[:, ::1] logodds, double px, double py, const double[::1] angles,
-                   const double[::1] reach, double l_hit, double l_miss, double l_clamp):
+                   const double[::1] ranges, double extension, double l_hit, double l_miss,
+                   double l_clamp):
     """Add one scan to a log-odds grid in place; ``nan`` marks a cell never observed.
 
-    ``reach[i]`` is beam i's end point distance [cells] (``inf`` or ``nan``: skip the beam). Every
-    cell the beam passes through before the end point's cell gets ``-l_miss``; that cell gets
-    ``+l_hit``; values are clamped to ``[-l_clamp, l_clamp]``; a ``nan`` cell starts from 0.
+    ``ranges[i]`` is beam i's measured range [cells] (``inf`` or ``nan``: skip the beam). The hit
+    goes to the first cell the beam enters within ``[range, range + extension]`` (so range noise
+    does not put it in the free cell before a wall), else to the cell holding the end point; every
+    cell the beam passes through before that cell gets ``-l_miss``, that cell ``+l_hit``; values
+    are clamped to ``[-l_clamp, l_clamp]``; a ``nan`` cell starts from 0.
     """
     cdef Py_ssize_t rows = logodds.shape[0], cols = logodds.shape[1]
-    cdef Py_ssize_t i, row, col, end_r, end_c, r0, c0, idx, step_i
-    cdef double dx, dy, t_x, t_y, dt_x, dt_y, value, length
+    cdef Py_ssize_t i, row, col, r0, c0, idx, step_i
+    cdef double dx, dy, t_x, t_y, dt_x, dt_y, value, r, t_cur, t_next
     cdef int step_c, step_r
     cdef float* lp = &logodds[0, 0]
     cdef float old
@@ -148,13 +155,11 @@ def integrate_scan(float[:, ::1] logodds, double px, double py, const double[::1
     c0 = <Py_ssize_t>floor(px)
     with nogil:
         for i in range(angles.shape[0]):
-            length = reach[i]
-            if not (length < INFINITY):
+            r = ranges[i]
+            if not (r < INFINITY):
                 continue
             dx = cos(angles[i])
             dy = sin(angles[i])
-            end_r = <Py_ssize_t>floor(py + dy * length)
-            end_c = <Py_ssize_t>floor(px + dx * length)
             row = r0
             col = c0
             step_c = 1 if dx > 0 else -1
@@ -165,31 +170,28 @@ def integrate_scan(float[:, ::1] logodds, double px, double py, const double[::1
             t_y = first_boundary(py, dy)
             dt_x = fabs(1.0 / dx) if dx != 0 else INFINITY
             dt_y = fabs(1.0 / dy) if dy != 0 else INFINITY
+            t_cur = 0.0
             while 0 <= row < rows and 0 <= col < cols:
                 old = lp[idx]
                 if old != old:  # never observed
                     old = 0.0
-                if row == end_r and col == end_c:
+                t_next = t_x if t_x < t_y else t_y
+                if (t_cur >= r - AT_RANGE and t_cur > 0.0) or t_next > r + extension:
                     value = old + l_hit
                     lp[idx] = value if value < l_clamp else l_clamp
                     break
                 value = old - l_miss
                 lp[idx] = value if value > -l_clamp else -l_clamp
+                t_cur = t_next
                 if t_x < t_y:
-                    if t_x > length:
-                        break
                     col += step_c
                     idx += step_c
                     t_x += dt_x
                 elif t_y < t_x:
-                    if t_y > length:
-                        break
                     row += step_r
                     idx += step_i
                     t_y += dt_y
                 else:
-                    if t_x > length:
-                        break
                     col += step_c
                     row += step_r
                     idx += step_c + step_i

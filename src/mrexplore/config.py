@@ -51,8 +51,8 @@ class MappingConfig:
     angular_update: float = param(0.01, "integrate a scan after turning this much [rad]")
     temporal_update: float = param(0.1, "at most one integrated scan per this period [s]")
     map_update_interval: float = param(2.0, "published map refresh period [s]")
-    hit_extension: float = param(0.02, "end point taken this far beyond the range [m] "
-                                 "(2 x noise sigma; 0 = gmapping's rule, walls thicken)")
+    hit_extension: float = param(0.02, "a cell the beam enters this far beyond its range [m] "
+                                 "takes the hit (2 x noise sigma; 0 = gmapping's rule)")
     l_hit: float = param(1.2, "log-odds added to the cell of a beam's end point")
     l_miss: float = param(0.4, "log-odds removed from each cell a beam passes through "
                           "(l_hit = 3 l_miss: occupied when hits / visits > 0.25, like gmapping)")
@@ -152,8 +152,8 @@ def _set_top(scenario: Scenario, key: str, value: Any) -> Scenario:
             raise ParameterError(f"{key}: {value!r} is not a valid int") from None
         if key == "robots" and number < 1:
             raise ParameterError(f"robots: need at least 1 robot, got {number}")
-        return dataclasses.replace(scenario, **{key: number})
-    return dataclasses.replace(scenario, **{key: str(value)})
+        return dataclasses.replace(scenario, **{key: number})  # type: ignore[arg-type]
+    return dataclasses.replace(scenario, **{key: str(value)})  # type: ignore[arg-type]
 
 
 def apply_settings(scenario: Scenario, settings: dict[str, Any]) -> Scenario:

@@ -12,7 +12,6 @@ from mrexplore.grid import FREE, UNKNOWN
 from mrexplore.imaging import label8
 
 
-
 def frontier_mask(grid: np.ndarray) -> np.ndarray:
     """bool (rows, cols): free cells with an unknown 4-neighbour (cells off the grid do not count).
 

@@ -4,9 +4,11 @@ Each robot integrates its own scans into a float32 log-odds grid (exact poses: t
 held in the world grid, as the known start transforms allow). Like gmapping, every cell a beam passes
 through before its end point counts as a *miss*, the end point's cell as a *hit*; beams longer than
 the usable range are skipped. The default weights make a cell occupied when hits / visits > 0.25,
-gmapping's ``occ_thresh``. One departure from gmapping, ``hit_extension``: the end point is taken
-2 sigma of the range noise beyond the measured range, otherwise half of the beams that hit a wall
-face mark the free cell in front of it occupied and every wall grows a cell toward the robot.
+gmapping's ``occ_thresh``. One departure from gmapping, ``hit_extension``: a cell boundary that
+the beam crosses within 2 sigma of the range noise beyond the measured range takes the hit,
+otherwise half of the beams that hit a wall face mark the free cell in front of it occupied and
+every wall grows a cell toward the robot. A beam that measured its range exactly (no noise) never
+marks the cell it hit free.
 What the robot *publishes* is a thresholded int8 snapshot (-1 unknown, 0 free, 100 occupied),
 refreshed every ``map_update_interval``. The compiled kernel is in ``_kernels.pyx``.
 """
@@ -33,14 +35,15 @@ def integrate_scan(logodds: np.ndarray, spec: GridSpec, sx: float, sy: float,
         angles: float64 (n,), beam directions [rad], world frame.
         ranges: float64 (n,), measured ranges [m]; ``inf`` (no return) and ranges beyond
             ``config.used_range`` are skipped, as gmapping does with maxRange = maxUrange.
-        config: the weights and ``hit_extension``: the end point is taken this far beyond the
-            measured range, so range noise does not put hits in the free cell before a wall.
+        config: the weights and ``hit_extension`` [m]: the hit goes to the first cell the beam
+            enters within ``[range, range + hit_extension]``, else to the end point's cell, so
+            range noise does not put hits in the free cell before a wall.
     """
-    usable = ranges <= config.used_range
-    reach = np.where(usable, (ranges + config.hit_extension) / spec.resolution, np.inf)
+    cells = np.where(ranges <= config.used_range, ranges / spec.resolution, np.inf)
     _kernels.integrate_scan(logodds, (sx - spec.origin_x) / spec.resolution,
                             (sy - spec.origin_y) / spec.resolution,
-                            np.ascontiguousarray(angles, dtype=np.float64), reach,
+                            np.ascontiguousarray(angles, dtype=np.float64), cells,
+                            config.hit_extension / spec.resolution,
                             config.l_hit, config.l_miss, config.l_clamp)
 
 

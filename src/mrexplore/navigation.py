@@ -95,9 +95,9 @@ class Navigator:
         """
         self.map = published
         self.cost = None
-        if self.status == GoalStatus.ACTIVE and self.path_cells is not None:
-            if self._lethal_on(self.path_cells[self.index:]):
-                self.needs_plan = True
+        if (self.status == GoalStatus.ACTIVE and self.path_cells is not None
+                and self._lethal_on(self.path_cells[self.index:])):
+            self.needs_plan = True
 
     def _lethal_on(self, cells: np.ndarray) -> bool:
         """True if any of ``cells`` (n, 2) lies closer than the robot radius to a mapped wall."""
@@ -146,12 +146,15 @@ class Navigator:
 
     def _mark_disc(self, cost: np.ndarray, x: float, y: float, radius: float) -> None:
         spec = self.spec
-        rows, cols = np.indices(cost.shape)
         r_lo, c_lo = spec.cell_of(x - radius, y - radius)
         r_hi, c_hi = spec.cell_of(x + radius, y + radius)
-        sl = (slice(max(r_lo, 0), r_hi + 1), slice(max(c_lo, 0), c_hi + 1))
-        px, py = spec.point_of(rows[sl], cols[sl])
-        window = cost[sl]
+        r_lo, c_lo = max(r_lo, 0), max(c_lo, 0)
+        r_hi, c_hi = min(r_hi, spec.rows - 1), min(c_hi, spec.cols - 1)
+        if r_hi < r_lo or c_hi < c_lo:
+            return
+        rows, cols = np.mgrid[r_lo:r_hi + 1, c_lo:c_hi + 1]
+        px, py = spec.point_of(rows, cols)
+        window = cost[r_lo:r_hi + 1, c_lo:c_hi + 1]
         window[(px - x) ** 2 + (py - y) ** 2 <= radius**2] = np.inf
 
     # -- control -----------------------------------------------------------------------------

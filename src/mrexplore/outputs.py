@@ -70,7 +70,7 @@ def trajectory_image(truth: OccupancyMap, merged: np.ndarray | None, trace_rows:
         rgb[merged == FREE] = (255, 255, 255)
         rgb[merged == OCCUPIED] = (0, 0, 0)
     image = Image.fromarray(rgb[::-1]).resize((data.shape[1] * scale, data.shape[0] * scale),
-                                              Image.NEAREST)
+                                              Image.Resampling.NEAREST)
     draw = ImageDraw.Draw(image)
     spec = truth.spec
 

@@ -13,8 +13,6 @@ import difflib
 import math
 from typing import Any, get_type_hints
 
-
-
 from mrexplore.errors import InputError
 
 

@@ -308,6 +308,23 @@ def _table1_md(rows: list[dict]) -> list[str]:
     return out
 
 
+def _table2_md(rows: list[dict]) -> list[str]:
+    """Thesis layout: strategies x worlds, one table per start and team size."""
+    out: list[str] = []
+    for (start, robots), group in _groups(rows, ("start", "robots")).items():
+        worlds = _unique(r["world"] for r in group)
+        cell = {(r["strategy"], r["world"]): r for r in group}
+        body = []
+        for strategy in _unique(r["strategy"] for r in group):
+            found = [cell.get((strategy, w)) for w in worlds]
+            body.append([strategy, *(
+                "" if c is None else f"{c['incomplete']} / {c['runs']}"
+                + (f" ({c['errors']} errors)" if c["errors"] else "") for c in found)])
+        out += ["", f"start {start}, {robots} robots", ""]
+        out += _md_table(["strategy", *worlds], body)
+    return out
+
+
 def _markdown(records: list[dict], baseline: str, table1: list[dict], table2: list[dict],
               stats_rows: list[dict], figures: Sequence[Path], out_dir: Path) -> str:
     strategies = _unique(r["strategy"] for r in records)
@@ -315,13 +332,15 @@ def _markdown(records: list[dict], baseline: str, table1: list[dict], table2: li
              f"{len(records)} runs; strategies {', '.join(strategies)}; baseline **{baseline}**. "
              "% diff = (strategy - baseline) / baseline x 100 of the means; p Welch: "
              "`scipy.stats.ttest_ind(equal_var=False)`; p paired: `ttest_rel` over runs of equal "
-             "seed (Wilcoxon in table1.csv). Runs that ended in an error are left out.",
+             "seed (Wilcoxon in table1.csv). Runs that ended in an error are left out. Within "
+             "a world and team size the seed's variants are constant multiples of ours (explored "
+             "ratio = area / the world's Free+Occupied area; mean distance = team distance / "
+             "robots), so their % differences and p-values agree; their absolute values are the "
+             "ones to hold against the thesis (Fig. 13).",
              "", "## Table 1: difference against the baseline (table1.csv)"]
     lines += _table1_md(table1) if table1 else ["", "Needs at least two strategies."]
-    lines += ["", "## Table 2: incomplete runs (table2.csv)", ""]
-    lines += _md_table(["strategy", "world", "start", "robots", "runs", "incomplete", "errors"],
-                       [[r[k] for k in ("strategy", "world", "start", "robots", "runs",
-                                        "incomplete", "errors")] for r in table2])
+    lines += ["", "## Table 2: incomplete runs / runs (table2.csv)"]
+    lines += _table2_md(table2)
     lines += ["", "## Mean, std and 95 % t-interval (all metrics: summary.csv)", ""]
     shown = [r for r in stats_rows if r["metric"] in _SUMMARY_IN_MD]
     lines += _md_table(["world", "start", "robots", "strategy", "metric", "n", "mean", "std",

@@ -26,9 +26,9 @@ from mrexplore.kinematics import disc_hits_cells, discs_overlap, integrate, limi
 from mrexplore.lidar import Lidar
 from mrexplore.mapping import RobotMap
 from mrexplore.merge import IDENTITY, Merger
-from mrexplore.raycast import RayCaster
 from mrexplore.metrics import Explorable, Trace, map_accuracy, map_overlap, summary
 from mrexplore.navigation import STOP, Command, Navigator
+from mrexplore.raycast import RayCaster
 from mrexplore.strategies import Observation, Strategy, TeamInfo, make_strategy
 from mrexplore.strategies.base import GoalStatus
 from mrexplore.worlds import World, load_world, resolve_starts
@@ -228,8 +228,9 @@ class Simulation:
         completeness = correct / n
         known = int(np.count_nonzero(self.merged != -1))
         area = known * self.spec.resolution**2
-        self.trace.add(t, completeness, area, area / self.seed_total_m2,
-                       [tuple(r.pose) for r in self.robots], [r.distance for r in self.robots])
+        poses = [(r.pose.x, r.pose.y, r.pose.yaw) for r in self.robots]
+        self.trace.add(t, completeness, area, area / self.seed_total_m2, poses,
+                       [r.distance for r in self.robots])
         if progress is not None:
             progress(t, completeness)
         if correct > self.last_correct:

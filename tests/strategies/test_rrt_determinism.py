@@ -70,3 +70,23 @@ def test_detectors_draw_from_independent_streams():
     strategy.reset(team, np.random.default_rng(0))
     draws = [rng.random(4) for rng in strategy._rngs]
     assert len({tuple(d) for d in draws}) == 4
+
+
+def test_debug_output_is_written(tmp_path):
+    strategy = make_strategy("rrt", {"debug_every": 2.0})
+    strategy.enable_debug(tmp_path)
+    team = TeamInfo(3, STARTS, SPEC, robot_radius=0.18, sensor_range=10.0, goal_tolerance=0.5)
+    strategy.reset(team, np.random.default_rng(1))
+    for step in range(25):
+        merged, own = maps(step)
+        strategy.decide(Observation(time=round(0.1 * step, 10), merged=merged, robot_maps=own,
+                                    poses=STARTS, goals=(None,) * 3,
+                                    statuses=(GoalStatus.NONE,) * 3, spec=SPEC))
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert names == ["rrt_0001.npz", "rrt_0001.png", "rrt_0002.npz", "rrt_0002.png",
+                     "rrt_assignments.csv", "rrt_snapshots.csv"]
+    with np.load(tmp_path / "rrt_0002.npz") as data:
+        assert len(data["global_vertices"]) == len(data["global_parents"]) > 0
+        assert data["poses"].shape == (3, 3)
+    rows = (tmp_path / "rrt_assignments.csv").read_text().splitlines()
+    assert rows[0] == "time_s,robot,x,y,kind" and len(rows) > 3

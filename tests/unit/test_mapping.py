@@ -109,6 +109,23 @@ def test_a_beam_along_a_row_marks_misses_then_one_hit():
     assert threshold_map(logodds).tolist() == [[FREE] * 4 + [OCCUPIED, UNKNOWN]]
 
 
+@pytest.mark.parametrize("measured", [0.335, 0.35, 0.365])
+def test_range_noise_within_the_extension_puts_the_hit_in_the_wall_cell(measured):
+    # the wall cell 4 begins 0.35 m from the sensor; with a 0.02 m extension a return up to
+    # 0.015 m short or long still hits cell 4 and leaves cell 3 free
+    logodds = np.full(ROW.shape, np.nan, dtype=np.float32)
+    integrate_scan(logodds, ROW, 0.05, 0.05, np.array([0.0]), np.array([measured]), CONFIG)
+    assert threshold_map(logodds).tolist() == [[FREE] * 4 + [OCCUPIED, UNKNOWN]]
+
+
+def test_without_extension_a_short_return_hits_the_cell_before_the_wall():
+    # gmapping's rule (hit_extension = 0): the end point's cell takes the hit
+    config = dataclasses.replace(CONFIG, hit_extension=0.0)
+    logodds = np.full(ROW.shape, np.nan, dtype=np.float32)
+    integrate_scan(logodds, ROW, 0.05, 0.05, np.array([0.0]), np.array([0.34]), config)
+    assert threshold_map(logodds).tolist() == [[FREE] * 3 + [OCCUPIED, UNKNOWN, UNKNOWN]]
+
+
 def test_skipped_beams_change_nothing():
     logodds = np.full(ROW.shape, np.nan, dtype=np.float32)
     config = dataclasses.replace(CONFIG, used_range=0.3)

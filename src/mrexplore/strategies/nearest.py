@@ -134,11 +134,12 @@ class Nearest:
         pose, res = obs.poses[i], obs.spec.resolution
         reach = int(math.ceil(self.team.goal_tolerance / res)) + 1
         r, c = obs.spec.cell_of(pose.x, pose.y)
-        sl = (slice(max(r - reach, 0), r + reach + 1), slice(max(c - reach, 0), c + reach + 1))
-        rows, cols = np.indices(usable.shape)
-        xs, ys = obs.spec.point_of(rows[sl], cols[sl])
+        r_lo, c_lo = max(r - reach, 0), max(c - reach, 0)
+        r_hi, c_hi = min(r + reach, obs.spec.rows - 1), min(c + reach, obs.spec.cols - 1)
+        rows, cols = np.mgrid[r_lo:r_hi + 1, c_lo:c_hi + 1]
+        xs, ys = obs.spec.point_of(rows, cols)
         near = np.hypot(xs - pose.x, ys - pose.y) <= self.team.goal_tolerance
-        usable[sl][near] = 0
+        usable[r_lo:r_hi + 1, c_lo:c_hi + 1][near] = 0
 
     def _apply_blacklist(self, obs: Observation, i: int, usable: np.ndarray) -> None:
         reach = int(math.ceil(self.params.blacklist_radius / obs.spec.resolution))

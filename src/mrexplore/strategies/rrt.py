@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import dataclasses
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy import ndimage
@@ -29,6 +30,9 @@ from mrexplore.strategies.base import Observation, TeamInfo
 from mrexplore.strategies.rrt_assign import Assigner
 from mrexplore.strategies.rrt_filter import FrontierFilter, costmap_margin
 from mrexplore.strategies.rrt_tree import RRTDetector
+
+if TYPE_CHECKING:
+    from mrexplore.strategies.rrt_debug import RRTDebugWriter
 
 
 @dataclasses.dataclass(frozen=True)
@@ -96,7 +100,7 @@ class RRTExploration:
         self.detections = np.zeros((0, 2))  # points detected in the last decide
         self._budget = 0.0
         self._last_time: float | None = None
-        self._debug = None
+        self._debug: RRTDebugWriter | None = None
         self._rngs: list[np.random.Generator] = []
 
     def reset(self, team: TeamInfo, rng: np.random.Generator) -> None:

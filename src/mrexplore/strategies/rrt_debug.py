@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import csv
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -73,7 +73,8 @@ class RRTDebugWriter:
         self._count += 1
         data = self._arrays(strategy, obs)
         stem = self.out_dir / f"rrt_{self._count:04d}"
-        np.savez_compressed(stem.with_suffix(".npz"), **data)
+        arrays: dict[str, Any] = data  # savez's **kwds share a namespace with allow_pickle
+        np.savez_compressed(stem.with_suffix(".npz"), **arrays)
         local = sum(len(data[f"local{i}_vertices"]) for i in range(len(strategy.local_trees)))
         self._write_row(self._snapshots, [
             f"{obs.time:.2f}", self._count, len(data["global_vertices"]), local,
@@ -105,9 +106,10 @@ class RRTDebugWriter:
             csv.writer(handle).writerow(row)
 
 
-def _segments(vertices: np.ndarray, parents: np.ndarray) -> np.ndarray:
+def _segments(vertices: np.ndarray, parents: np.ndarray) -> list[np.ndarray]:
+    """Tree edges as a list of (2, 2) segments ``[parent_xy, child_xy]``."""
     child = np.flatnonzero(parents >= 0)
-    return np.stack([vertices[parents[child]], vertices[child]], axis=1)
+    return list(np.stack([vertices[parents[child]], vertices[child]], axis=1))
 
 
 def draw_snapshot(path: Path, merged: np.ndarray, spec: GridSpec, data: dict, time: float) -> None:
@@ -135,12 +137,12 @@ def draw_snapshot(path: Path, merged: np.ndarray, spec: GridSpec, data: dict, ti
             _segments(data[f"local{i}_vertices"], data[f"local{i}_parents"]), colors="tab:red",
             linewidths=0.6, label="local trees" if i == 0 else None))
         i += 1
-    for key, style in (("detected", dict(s=2, c="gold", label="detected")),
-                       ("store", dict(s=10, c="tab:orange", marker="x", label="store")),
-                       ("published", dict(s=22, c="tab:green", label="published"))):
+    for key, size, colour, marker in (("detected", 2, "gold", "o"),
+                                      ("store", 10, "tab:orange", "x"),
+                                      ("published", 22, "tab:green", "o")):
         points = data[key]
         if len(points):
-            ax.scatter(points[:, 0], points[:, 1], **style)
+            ax.scatter(points[:, 0], points[:, 1], s=size, c=colour, marker=marker, label=key)
     poses, assigned = data["poses"], data["assigned"]
     ax.scatter(poses[:, 0], poses[:, 1], s=30, c="black", marker="o", label="robots")
     ax.scatter(assigned[:, 0], assigned[:, 1], s=60, c="magenta", marker="*", label="assigned")

@@ -28,7 +28,6 @@ BANDWIDTH = 0.3  # [m] MeanShift(bandwidth=0.3), hard-coded in filter.py
 MAX_ITER = 300  # scikit-learn default
 STOP_FRACTION = 1e-3  # sklearn: a seed has converged when it moves less than 1e-3 * bandwidth
 MIN_GAIN = 0.2  # [m^2] filter.py: informationGain(map, c, 0.5 * info_radius) < 0.2 -> invalid
-_LETHAL, _INSCRIBED = 254, 253  # costmap_2d raw costs
 
 
 @numba.njit(cache=True)
