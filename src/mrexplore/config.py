@@ -74,6 +74,8 @@ class NavConfig:
     progress_distance: float = param(0.5, "see progress_timeout [m] (oscillation_distance)")
     blocked_replan: float = param(2.0, "replan around teammates after being blocked this long [s]")
     blocked_memory: float = param(10.0, "after that, keep planning around teammates this long [s]")
+    escape_vel: float = param(-0.1, "speed of backing off after bumping into a wall [m/s]")
+    escape_time: float = param(2.0, "how long the robot backs off after a bump [s]")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -147,8 +149,10 @@ TOP_KEYS = ("world", "start", "robots", "strategy", "seed", "run_name")
 def _set_top(scenario: Scenario, key: str, value: Any) -> Scenario:
     if key in ("robots", "seed"):
         try:
-            number = int(value)
-        except (TypeError, ValueError):
+            if isinstance(value, bool) or not float(value).is_integer():
+                raise ValueError
+            number = int(float(value))
+        except (TypeError, ValueError, OverflowError):
             raise ParameterError(f"{key}: {value!r} is not a valid int") from None
         if key == "robots" and number < 1:
             raise ParameterError(f"robots: need at least 1 robot, got {number}")

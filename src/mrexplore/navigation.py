@@ -66,6 +66,8 @@ class Navigator:
         self.blocked_since: float | None = None
         self.avoid_until = -math.inf  # plan around teammates until then (after a hold-up)
         self.tight_until = -math.inf  # follow the path cell by cell until then (after a bump)
+        self.escape_until = -math.inf  # back off until then (after a bump)
+        self._escaping = False
         self.plans = 0
 
     # -- goals -------------------------------------------------------------------------------
@@ -167,6 +169,9 @@ class Navigator:
         """
         if bumped or blocked_by_robot:
             self.tight_until = t + _TIGHT_TIME
+        if bumped:
+            # base_local_planner's escape: back off at escape_vel, unless backing off bumped too
+            self.escape_until = t if self._escaping else t + self.nav.escape_time
         if self.status not in (GoalStatus.PENDING, GoalStatus.ACTIVE) or self.goal is None:
             return STOP
         if math.hypot(self.goal.x - pose.x, self.goal.y - pose.y) <= self.nav.goal_tolerance:
@@ -183,6 +188,9 @@ class Navigator:
                 self.status = GoalStatus.ABORTED
                 return STOP
             self.status = GoalStatus.ACTIVE
+        self._escaping = t < self.escape_until
+        if self._escaping:
+            return Command(self.nav.escape_vel, 0.0, False)
         return self._follow(pose, t < self.tight_until)
 
     def _held_up(self, t: float, blocked_by_robot: bool) -> bool:

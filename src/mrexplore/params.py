@@ -59,9 +59,10 @@ def _convert(value: Any, target: Any, where: str) -> Any:
         if target is int:
             if isinstance(value, bool):
                 raise ValueError
-            if isinstance(value, float) and not value.is_integer():
+            number = float(text) if text is not None else value
+            if isinstance(number, float) and not number.is_integer():
                 raise ValueError
-            return int(float(text)) if text is not None and "." in text else int(value)
+            return int(number)
         if target is float:
             if isinstance(value, bool):
                 raise ValueError

@@ -81,6 +81,14 @@ def test_cast_matches_the_reference_on_random_scenes(scene):
         assert hits > 0  # the scene exercised hits, not only misses
 
 
+def off_the_diagonals(angle: float) -> bool:
+    """False within 1e-9 rad of a multiple of 45 degrees: from a point like a cell centre such a
+    ray passes within rounding of cell corners, where the walk (in cell units) and the reference
+    (in metres) may round to different sides; a ray through an exact corner is tested by hand."""
+    eighth = angle / (math.pi / 4)
+    return abs(eighth - round(eighth)) * math.pi / 4 > 1e-9
+
+
 @settings(max_examples=60, deadline=None)
 @given(
     rows=st.integers(1, 12),
@@ -91,7 +99,8 @@ def test_cast_matches_the_reference_on_random_scenes(scene):
     # which the reference counts as touching and the walk does not (a measure-zero case)
     fx=st.floats(0.001, 0.999),
     fy=st.floats(0.001, 0.999),
-    angles=st.lists(st.floats(-math.pi, math.pi), min_size=1, max_size=16),
+    angles=st.lists(st.floats(-math.pi, math.pi).filter(off_the_diagonals), min_size=1,
+                    max_size=16),
 )
 def test_cast_matches_the_reference_on_generated_grids(rows, cols, seed, density, fx, fy, angles):
     rng = np.random.default_rng(seed)

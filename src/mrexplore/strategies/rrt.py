@@ -177,10 +177,9 @@ class RRTExploration:
 
     def _iterations(self, time: float) -> int:
         """RRT iterations per tree for this period: ``rrt_hz * elapsed``, fraction carried."""
-        if self._last_time is None:
-            elapsed = 1.0 / self.rate_hz  # the detectors ran in the period before the first call
-        else:
-            elapsed = max(time - self._last_time, 0.0)
+        # before the first call the detectors ran for one period
+        last = time - 1.0 / self.rate_hz if self._last_time is None else self._last_time
+        elapsed = max(time - last, 0.0)
         self._last_time = time
         self._budget += self.params.rrt_hz * elapsed
         n = int(round(self._budget))
