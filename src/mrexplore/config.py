@@ -14,7 +14,7 @@ from typing import Any
 
 import yaml
 
-from mrexplore.params import ParameterError, did_you_mean, param, replace_checked
+from mrexplore.params import ParameterError, did_you_mean, param, replace_checked, to_int
 
 
 @dataclasses.dataclass(frozen=True)
@@ -149,9 +149,7 @@ TOP_KEYS = ("world", "start", "robots", "strategy", "seed", "run_name")
 def _set_top(scenario: Scenario, key: str, value: Any) -> Scenario:
     if key in ("robots", "seed"):
         try:
-            if isinstance(value, bool) or not float(value).is_integer():
-                raise ValueError
-            number = int(float(value))
+            number = to_int(value)
         except (TypeError, ValueError, OverflowError):
             raise ParameterError(f"{key}: {value!r} is not a valid int") from None
         if key == "robots" and number < 1:

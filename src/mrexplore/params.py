@@ -44,6 +44,27 @@ def describe(obj_or_cls) -> list[tuple[str, Any, str]]:
     return rows
 
 
+def to_int(value: Any) -> int:
+    """An exact int from an int, an integral float or a decimal string ("3", "3.0", "1e3").
+
+    Raises:
+        ValueError: for fractions, booleans and text that is not a number.
+    """
+    if isinstance(value, bool):
+        raise ValueError("a boolean is not an int")
+    if isinstance(value, int):
+        return value
+    if isinstance(value, str):
+        text = value.strip()
+        try:
+            return int(text)  # exact, also beyond 2**53
+        except ValueError:
+            value = float(text)
+    if isinstance(value, float) and value.is_integer():
+        return int(value)
+    raise ValueError(f"{value!r} is not a whole number")
+
+
 def _convert(value: Any, target: Any, where: str) -> Any:
     """Convert ``value`` (often a string from the command line) to the annotated type."""
     text = value.strip() if isinstance(value, str) else None
@@ -59,10 +80,7 @@ def _convert(value: Any, target: Any, where: str) -> Any:
         if target is int:
             if isinstance(value, bool):
                 raise ValueError
-            number = float(text) if text is not None else value
-            if isinstance(number, float) and not number.is_integer():
-                raise ValueError
-            return int(number)
+            return to_int(value)
         if target is float:
             if isinstance(value, bool):
                 raise ValueError

@@ -1,9 +1,9 @@
 """Exact 2D ray casting on occupancy grids (Amanatides & Woo 1987 grid walk, sped up in open space
 by marching along a distance field).
 
-The walk visits every cell the ray's line touches, in order; where the ray passes exactly through a
-cell corner both side cells are tested, so no ray slips through a diagonal gap between two blocked
-cells. In open space the ray jumps ahead by the cell's clearance (the distance from the cell centre
+The walk visits, in order, every cell whose interior the ray passes through; where the ray passes
+exactly through a cell corner both side cells are tested, so no ray slips through a diagonal gap
+between two blocked cells. (A ray running exactly along a grid line tests the cells on one side.) In open space the ray jumps ahead by the cell's clearance (the distance from the cell centre
 to the nearest blocked cell centre, minus 1.5 cells, which no blocked cell can lie within), so the
 result is the same as walking every cell.
 

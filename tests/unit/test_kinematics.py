@@ -86,12 +86,14 @@ def test_integrate_moves_along_a_circle_of_radius_v_over_w(x, y, yaw, v, w, dt):
     assert -math.pi <= new.yaw <= math.pi
     assert math.cos(new.yaw - (yaw + w * dt)) == pytest.approx(1.0)
     chord = math.hypot(new.x - x, new.y - y)
-    if abs(w) < 1e-9:
-        assert chord == pytest.approx(abs(v) * dt, abs=1e-12)
-    else:
-        assert chord == pytest.approx(abs(2 * v / w * math.sin(w * dt / 2)), abs=1e-9)
+    # The arc formula (v / w) (sin(yaw + w dt) - sin(yaw)) cancels digits as w -> 0: just above
+    # the 1e-9 rad/s switch to the straight line it is off by about |v / w| eps ~ 1e-7 m. Allow a
+    # micrometre; a wrong radius, direction or step would be off by millimetres or more.
+    tol = 1e-6
+    expected = abs(v) * dt if abs(w) < 1e-9 else abs(2 * v / w * math.sin(w * dt / 2))
+    assert chord == pytest.approx(expected, abs=tol)
     # the arc never covers more ground than the path length
-    assert chord <= abs(v) * dt + 1e-9
+    assert chord <= abs(v) * dt + tol
     # a tiny turn rate moves like a straight line
     near = integrate(Pose(x, y, yaw), v, 1e-8, dt)
     straight = integrate(Pose(x, y, yaw), v, 0.0, dt)

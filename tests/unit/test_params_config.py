@@ -151,6 +151,20 @@ def test_apply_settings_refuses_a_non_integer_team_size():
         apply_settings(Scenario(), {"robots": 2.5})
 
 
+@pytest.mark.parametrize("seed", [2**53 + 1, 12345678901234567891, 2**127 - 1])
+def test_large_seeds_are_kept_exactly(seed):
+    # a seed is an identity (same seed = same run): no rounding through float, whether it comes
+    # as a YAML integer or as --set text
+    assert apply_settings(Scenario(), {"seed": seed}).seed == seed
+    assert apply_settings(Scenario(), {"seed": str(seed)}).seed == seed
+    assert scenario_from_dict({"seed": seed}).seed == seed
+
+
+def test_large_int_parameters_are_kept_exactly():
+    assert replace_checked(Knobs(), {"count": str(2**53 + 1)}).count == 2**53 + 1
+    assert replace_checked(Knobs(), {"count": 2**53 + 1}).count == 2**53 + 1
+
+
 def test_parse_set_options():
     assert parse_set_options(["nav.goal_tolerance=0.3", " c_weight = 3 ", "world=a=b"]) == {
         "nav.goal_tolerance": "0.3", "c_weight": "3", "world": "a=b"}
