@@ -178,11 +178,12 @@ class ExperimentPlan:
                                  f"('{self.strategies[0]}.{key}') or its section ('sim.{key}')")
         if head in SECTIONS or head == "strategy" or head in self.strategies:
             return
-        from mrexplore.strategies import REGISTRY
+        from mrexplore.strategies import known_names
 
-        if head not in REGISTRY:
+        names = known_names()
+        if head not in names:
             raise ParameterError(f"unknown section '{head}' in setting '{key}'"
-                                 f"{did_you_mean(head, [*SECTIONS, *REGISTRY])}")
+                                 f"{did_you_mean(head, [*SECTIONS, *names])}")
 
     def seed_of(self, run: int) -> int:
         """The seed of run ``run`` (1-based) of every grid point: common random numbers."""

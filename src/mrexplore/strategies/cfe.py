@@ -23,8 +23,22 @@ thesis text; see ``reference/cfe_as_implemented.md`` section 4. Per decision (``
 
 Teammates' goals are the last goal each teammate published (``obs.goals``, remembered when the
 navigation drops one, as the original's ``teamGoalPose`` never forgets); they and the poses come
-from the observation, so a goal chosen in this decision is seen by the others at the next one
-(the message latency of the ROS system, at most one iteration).
+from the observation, so a goal chosen in this decision is seen by the others at the next one. That
+one-iteration latency is the original's message flow, deliberately not "asynchronous robots
+deciding in turn": each node's loop is ``spinOnce`` (teammates' ``/frontier/goal`` callbacks), then
+``execute`` (poses and ``teamGoalPose`` snapshot, ranking, and only at its end ``sendGoal`` +
+publish), and ``execute`` fills the iteration (1.2-1.5 s against the 1 Hz rate). Every teammate
+goal a robot ranks against was therefore chosen from a snapshot at least one ``execute`` older than
+the robot's own snapshot; no robot ever reacts to a choice made from the same snapshot, which is
+what deciding in turn within one call (or at sub-iteration phase offsets without that delay) would
+add. The staggered start likewise offsets the robots by whole iterations (robot k starts after
+robot k-1's first goal arrived), so their ``goal_horizon`` re-selections fall in different
+iterations, as here (robot 0 at decisions 4, 8, ..., robot 1 at 5, 9, ..., robot 2 at 6, 10, ...);
+only a recovery re-selection can coincide with a teammate's. Goal sharing is allowed: a robot takes
+a teammate's goal when its utility, discounted by that goal (``d = 1``), still ranks first, and the
+robot that held it sees it discounted at its own next re-selection and may leave it (no
+exclusivity, no bonus for keeping a goal; a robot's own goal and pose are not in its own discount).
+Robots standing where those two rankings flip swap goals back and forth.
 
 With ``ros_int_params`` the original's C++ ``int`` fields are reproduced: ``search_radius`` is
 read into an ``int`` (roscpp rounds 7.5 to 8 m), the pose damping distance is ``search_radius / 4``
@@ -75,6 +89,9 @@ class CFEParams:
                                  "(yaml: search_radius)")
     obs_mult: float = param(7.0, "path cost per cell through unknown or occupied cells")
     oob_mult: float = param(2.0, "path cost per cell outside the map")
+    cost_path: str = param("straight", "path of the cost: 'straight' (the original's navfn on an "
+                           "empty costmap) or 'planned' (cheapest path over the merged map, "
+                           "walls impassable, as thesis 4.3 and Fig. 9 describe)")
     c_weight: float = param(3.0, "utility weight of the cost")
     d_weight: float = param(1.5, "utility weight of the discount")
     i_weight: float = param(0.4, "utility weight of the information gain")
@@ -145,6 +162,9 @@ def _check(params: CFEParams) -> None:
             raise ParameterError(f"cfe.{name} must be >= 0, got {getattr(params, name)!r}")
     if params.upper_thres < params.frontier_thres:
         raise ParameterError("cfe.upper_thres must be >= cfe.frontier_thres")
+    if params.cost_path not in ("straight", "planned"):
+        raise ParameterError(f"cfe.cost_path must be 'straight' or 'planned', got "
+                             f"{params.cost_path!r}{did_you_mean(params.cost_path, ['straight', 'planned'])}")
 
 
 def ros_int(value: float) -> int:
@@ -162,7 +182,8 @@ def allocator_weights(params: CFEParams, spec: GridSpec) -> Weights:
     else:
         radius, damping = params.info_rad, params.info_rad / 4.0
     return Weights(params.obs_mult, params.oob_mult, params.c_weight, params.d_weight,
-                   params.i_weight, max(radius, 1e-9), damping, max(diag, 1.0))
+                   params.i_weight, max(radius, 1e-9), damping, max(diag, 1.0),
+                   params.cost_path == "planned")
 
 
 @dataclasses.dataclass
@@ -297,7 +318,8 @@ class CFE:
         """``Robot::explore`` + ``setNewGoal`` for robot ``i``; returns its debug record."""
         p, module = self.params, self._modules[i]
         info: dict[str, Any] = {"robot": i, "pose": tuple(obs.poses[i]), "ranked": False,
-                                "table": [], "chosen": None}
+                                "table": [], "chosen": None,
+                                "team_goals": [tuple(g) for g in self._teammates(i, obs)[0]]}
         if not module.started:
             seen = sum(g is not None for j, g in enumerate(self._team_goals) if j != i)
             module.started = not p.staggered_start or seen >= i

@@ -31,7 +31,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from mrexplore.grid import FREE, GridSpec, Point, Pose
+from mrexplore.grid import FREE, OCCUPIED, GridSpec, Point, Pose
 from mrexplore.strategies.cfe_detect import Centroid
 
 
@@ -74,6 +74,7 @@ class Weights(NamedTuple):
     radius: float  # discount radius [m]
     damping: float  # pose damping distance [m]; 0 disables the damping
     diag: float  # merged grid diagonal [cells]
+    planned: bool = False  # cost along the cheapest path on the merged map, not the straight line
 
 
 def project_to_border(
@@ -158,6 +159,35 @@ def path_lengths(
     nonfree = float(step[inside & (value != FREE)].sum())
     oob = float(step[~inside].sum())
     return free, nonfree, oob
+
+
+def planned_field(grid: np.ndarray, start: tuple[int, int], weights: Weights
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """Dijkstra from ``start`` over the merged map: free cells cost 1, unknown ``obs_mult``,
+    occupied cells are impassable (what a planner on the merged map would do)."""
+    from mrexplore.planning import distance_field
+
+    cost = np.where(grid == FREE, 1.0, weights.obs_mult)
+    cost[grid == OCCUPIED] = np.inf
+    r, c = start
+    inside = 0 <= r < grid.shape[0] and 0 <= c < grid.shape[1]
+    if not inside:
+        return np.full(grid.shape, np.inf), np.full(grid.size, -1, dtype=np.int64)
+    return distance_field(cost, (r, c))
+
+
+def planned_lengths(grid: np.ndarray, parent: np.ndarray, goal: tuple[int, int]
+                    ) -> tuple[float, float, float] | None:
+    """``(free, nonfree, 0)`` step lengths [cells] along the planned path to ``goal``, or None."""
+    from mrexplore.planning import extract_path
+
+    flat = goal[0] * grid.shape[1] + goal[1]
+    cells = extract_path(parent, grid.shape[1], goal)
+    if len(cells) < 2 and parent[flat] < 0:
+        return None if len(cells) < 1 else (0.0, 0.0, 0.0)
+    step = np.hypot(*np.diff(cells, axis=0).T)
+    value = grid[cells[1:, 0], cells[1:, 1]]
+    return float(step[value == FREE].sum()), float(step[value != FREE].sum()), 0.0
 
 
 def path_cost(free: float, nonfree: float, oob: float, weights: Weights) -> float:
@@ -273,10 +303,19 @@ def rank(
     """
     start = spec.cell_of(me.x, me.y)
     out = []
+    field = planned_field(grid, start, weights) if weights.planned else None
     for col, row in sorted(targets):
         ig = targets[(col, row)]
         x, y = spec.point_of(row, col)
-        free, nonfree, oob = path_lengths(grid, start, (row, col))
+        if field is None:
+            free, nonfree, oob = path_lengths(grid, start, (row, col))
+        else:
+            if not np.isfinite(field[0][row, col]):
+                continue  # no plan: the centroid is dropped, like a failed makePlan
+            lengths = planned_lengths(grid, field[1], (row, col))
+            if lengths is None:
+                continue
+            free, nonfree, oob = lengths
         cost = path_cost(free, nonfree, oob, weights)
         gd, pd, d = discounts(Point(x, y), me, team_goals, team_poses, weights.radius,
                               weights.damping)

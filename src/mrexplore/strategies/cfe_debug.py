@@ -75,7 +75,8 @@ class DebugWriter:
             detection: the detector pass.
             filtered: the filter pass.
             robots: per robot ``{"robot", "pose", "state", "ranked", "table": [Candidate],
-                "chosen": Candidate | None, "goal": (x, y) | None}``.
+                "chosen": Candidate | None, "goal": (x, y) | None, "team_goals": [(x, y)]}``
+                (``team_goals``: the teammates' goals the robot's discount used).
         """
         rows, cols = np.nonzero(detection.frontier)
         record = {
@@ -107,6 +108,7 @@ class DebugWriter:
             "state": robot["state"],
             "ranked": robot["ranked"],
             "goal": None if robot["goal"] is None else list(robot["goal"]),
+            "team_goals": [list(g) for g in robot.get("team_goals", [])],
             "chosen": None if chosen is None else chosen._asdict(),
             "table": [c._asdict() for c in robot["table"]],
         }
