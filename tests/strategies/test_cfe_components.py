@@ -557,7 +557,7 @@ def test_presets_cfe_and_cfe_thesis():
     assert dict(THESIS_PRESET)["cluster_rad"] == 5
     strategy = make_strategy("cfe-thesis", {"goal_horizon": "6"})
     assert isinstance(strategy, CFE) and strategy.params.goal_horizon == 6
-    assert strategy.rate_hz == 1.0
+    assert strategy.rate_hz == 0.74  # the observed 1.35 s iteration period
 
 
 def test_bad_parameter_values_are_refused():

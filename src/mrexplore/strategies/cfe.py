@@ -98,7 +98,9 @@ class CFEParams:
     goal_horizon: int = param(4, "[iterations] keep a goal this long before re-selecting")
     distrate: int = param(5, "[iterations] window of the stuck check")
     stuck_dist: float = param(0.1, "[m] moving less than this in a window forces re-selection")
-    iter_freq: float = param(1.0, "[Hz] decision rate of every robot's exploration module")
+    iter_freq: float = param(0.74, "[Hz] decision rate of every robot's exploration module: "
+                             "the yaml asks for 1 Hz, the logs show 1.2-1.5 s per iteration "
+                             "(its computation); 0.74 Hz = 1.35 s, the observed period")
     comm_radius: float = param(900.0, "[m] teammates farther than this are not seen")
     staggered_start: bool = param(True, "robot k (0-based) waits for k teammates' goals")
     ros_int_params: bool = param(True, "reproduce the C++ int fields: info_rad rounded (7.5 -> "
