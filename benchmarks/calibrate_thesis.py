@@ -98,9 +98,12 @@ def main() -> None:
         reasons = ", ".join(sorted({m["stop_reason"] for m in ours}))
         seed_times = [m["seed_threshold_time_s"] for m in ours
                       if m["seed_threshold_time_s"] is not None]
-        s_med = statistics.median(seed_times) if seed_times else float("nan")
+        ratio = statistics.median(m["seed_explored_ratio"] for m in ours)
+        reached = (f"{statistics.median(seed_times):.1f} (n={len(seed_times)})" if seed_times
+                   else f"never (median final ratio {ratio:.3f} < {limits[world]:g})")
+        s_ratio = (f"{statistics.median(seed_times) / log_t:.2f}" if seed_times else "-")
         print(f"| {world} | {t_med:.1f} (n={len(times)}) | {log_t:.1f} | {t_med / log_t:.2f} "
-              f"| {s_med:.1f} (n={len(seed_times)}, >= {limits[world]:g}) | {s_med / log_t:.2f} "
+              f"| {reached} | {s_ratio} "
               f"| {dist:.1f} | {log_d:.1f} | {dist / log_d:.2f} | {reasons} | {n_logs} |")
 
 

@@ -1,30 +1,27 @@
-"""The ``mrexplore`` command line: thin commands that parse, call one library function, print."""
+"""The ``mrexplore`` command line: thin commands that parse, call one library function, print.
+
+Built on click (the library Typer is built on) rather than Typer itself: Typer 0.2x imports
+pydantic to convert every option, which costs a tenth of a second at each start, and a run of
+the default world takes under two seconds. ``rich`` is imported only when a bar or a table is shown.
+"""
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
-from typing import Annotated
 
-import typer
-from rich.console import Console
-from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
-from rich.table import Table
+import click
 
 from mrexplore.errors import InputError
 
-app = typer.Typer(add_completion=False, no_args_is_help=False,
-                  help="mrexplore: multi-robot exploration test-simulator.")
-out_console = Console()
-err_console = Console(stderr=True)
-
 DEFAULT_STRATEGY = "cfe"
+EXIT_INPUT = 2
 
 
-def fail(message: str) -> typer.Exit:
-    err_console.print(f"[bold red]error:[/] {message}", highlight=False, soft_wrap=True)
-    return typer.Exit(code=2)
+def fail(message: str) -> SystemExit:
+    """One line on stderr naming the problem; the caller raises the returned exit."""
+    click.echo(f"error: {message}", err=True)
+    return SystemExit(EXIT_INPUT)
 
 
 def use_plugins(paths: list[Path]) -> None:
@@ -54,44 +51,48 @@ def build_scenario(config: Path | None, options: dict, sets: list[str], params: 
     return apply_settings(scenario, given)
 
 
+@click.group(help="mrexplore: multi-robot exploration test-simulator.")
+def app() -> None:
+    """The command group."""
+
+
+PathType = click.Path(path_type=Path)
+
+
 @app.command()
-def run(
-    world: Annotated[str | None, typer.Option(help="built-in world name or a map_server .yaml")] = None,
-    start: Annotated[str | None, typer.Option(help="near | far | 'x,y,yaw;x,y,yaw;...'")] = None,
-    robots: Annotated[int | None, typer.Option(help="team size")] = None,
-    strategy: Annotated[str | None, typer.Option(help="strategy name (see 'strategies')")] = None,
-    seed: Annotated[int | None, typer.Option(help="random seed of the run")] = None,
-    stop_at: Annotated[float | None, typer.Option(help="completeness that ends the run")] = None,
-    max_time: Annotated[float | None, typer.Option(help="simulated time limit [s]")] = None,
-    set_: Annotated[list[str] | None, typer.Option("--set", help="key=value, repeatable")] = None,
-    config: Annotated[Path | None, typer.Option(help="scenario YAML file")] = None,
-    params: Annotated[Path | None, typer.Option(
-        help="strategy parameter YAML shaped like 2d_frontier_exploration.yaml")] = None,
-    out: Annotated[Path | None, typer.Option(help="output folder [runs/NAME]")] = None,
-    json_: Annotated[bool, typer.Option("--json", help="print metrics.json to stdout")] = False,
-    quiet: Annotated[bool, typer.Option(help="no progress bar, no summary")] = False,
-    debug: Annotated[Path | None, typer.Option(help="write the strategy's insides here")] = None,
-    plugin: Annotated[list[Path] | None, typer.Option(
-        help="a Python file that registers a strategy, repeatable")] = None,
-) -> None:
+@click.option("--world", help="built-in world name or a map_server .yaml [office]")
+@click.option("--start", help="near | far | 'x,y,yaw;x,y,yaw;...' [near]")
+@click.option("--robots", type=int, help="team size [3]")
+@click.option("--strategy", help="strategy name (see 'strategies') [cfe]")
+@click.option("--seed", type=int, help="random seed of the run [1]")
+@click.option("--stop-at", type=float, help="completeness that ends the run [0.95]")
+@click.option("--max-time", type=float, help="simulated time limit [s] [1800]")
+@click.option("--set", "sets", multiple=True, help="key=value, repeatable (e.g. nav.goal_tolerance=0.3)")
+@click.option("--config", type=PathType, help="scenario YAML file")
+@click.option("--params", type=PathType,
+              help="strategy parameter YAML shaped like 2d_frontier_exploration.yaml")
+@click.option("--out", type=PathType, help="output folder [runs/NAME]")
+@click.option("--json", "json_", is_flag=True, help="print metrics.json to stdout")
+@click.option("--quiet", is_flag=True, help="no progress bar, no summary")
+@click.option("--debug", type=PathType, help="write the strategy's insides here")
+@click.option("--plugin", type=PathType, multiple=True,
+              help="a Python file that registers a strategy, repeatable")
+def run(world, start, robots, strategy, seed, stop_at, max_time, sets, config, params, out,
+        json_, quiet, debug, plugin) -> None:
     """Run one exploration and write its files (default: office, near, 3 robots, cfe)."""
     from mrexplore.outputs import metrics_json, write_run
     from mrexplore.simulation import Simulation
 
-    try:
-        use_plugins(plugin or [])
-    except InputError as exc:
-        raise fail(str(exc)) from None
-
     options = {"world": world, "start": start, "robots": robots, "strategy": strategy,
                "seed": seed, "sim.stop_at": stop_at, "sim.max_time": max_time}
     try:
-        scenario = build_scenario(config, options, set_ or [], params)
+        use_plugins(list(plugin))
+        scenario = build_scenario(config, options, list(sets), params)
         simulation = Simulation(scenario, debug_dir=debug)
     except InputError as exc:
         raise fail(str(exc)) from None
     folder = out or Path("runs") / scenario.name()
-    result = _run_with_progress(simulation, scenario, quiet or json_)
+    result = simulation.run() if quiet or json_ else _run_with_progress(simulation, scenario)
     write_run(result, folder)
     if json_:
         sys.stdout.write(metrics_json(result.metrics) + "\n")
@@ -99,13 +100,14 @@ def run(
         _print_summary(result.metrics, folder)
 
 
-def _run_with_progress(simulation, scenario, quiet: bool):
-    if quiet:
-        return simulation.run()
+def _run_with_progress(simulation, scenario):
+    from rich.console import Console
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
     columns = [TextColumn("[bold]{task.description}"), BarColumn(),
                TextColumn("t={task.completed:>6.1f}s  completeness {task.fields[c]:.3f}"),
                TimeElapsedColumn()]
-    with Progress(*columns, console=err_console, transient=False) as bar:
+    with Progress(*columns, console=Console(stderr=True), transient=False) as bar:
         task = bar.add_task(scenario.name(), total=scenario.sim.max_time, c=0.0)
 
         def progress(t: float, completeness: float) -> None:
@@ -129,8 +131,20 @@ def _fmt(value) -> str:
     return str(value)
 
 
+def _table(*columns: str, title: str | None = None, show_header: bool = True):
+    from rich.table import Table
+
+    return Table(*columns, title=title, show_header=show_header)
+
+
+def _print(renderable) -> None:
+    from rich.console import Console
+
+    Console().print(renderable)
+
+
 def _print_summary(metrics: dict, folder: Path) -> None:
-    table = Table(title=f"{metrics['run_name']}: {metrics['stop_reason']}", show_header=False)
+    table = _table(title=f"{metrics['run_name']}: {metrics['stop_reason']}", show_header=False)
     for key in ("stop_reason", "exploration_time_s", "completeness", "explored_area_m2",
                 "seed_explored_ratio", "distance_m", "total_distance_m", "efficiency_m2_per_m",
                 "time_per_area_s_per_m2", "map_overlap", "map_accuracy", "sim_time_s",
@@ -138,8 +152,8 @@ def _print_summary(metrics: dict, folder: Path) -> None:
         if key == "error" and not metrics.get(key):
             continue
         table.add_row(key, _fmt(metrics.get(key)))
-    out_console.print(table)
-    out_console.print(f"files: {folder}")
+    _print(table)
+    click.echo(f"files: {folder}")
 
 
 @app.command()
@@ -147,16 +161,17 @@ def worlds() -> None:
     """List the built-in worlds with size and free / occupied area."""
     from mrexplore.worlds import list_worlds
 
-    table = Table("world", "size [m]", "cells", "Free_Area", "Occupied_Area", "Total_Area")
+    table = _table("world", "size [m]", "cells", "Free_Area", "Occupied_Area", "Total_Area")
     for w in list_worlds():
         table.add_row(w["name"], f"{w['size_m'][0]:g} x {w['size_m'][1]:g}",
                       f"{w['cells'][1]} x {w['cells'][0]}", f"{w['Free_Area']:.2f}",
                       f"{w['Occupied_Area']:.2f}", f"{w['Total_Area']:.2f}")
-    out_console.print(table)
+    _print(table)
 
 
 @app.command("world-stats")
-def world_stats(map_yaml: Annotated[str, typer.Argument(help="map_server .yaml or world name")]):
+@click.argument("map_yaml")
+def world_stats(map_yaml: str) -> None:
     """Print Free_Area, Occupied_Area, Total_Area of a map (the thesis' env_stats)."""
     from mrexplore.worlds import load_world
     from mrexplore.worlds import world_stats as stats
@@ -166,29 +181,32 @@ def world_stats(map_yaml: Annotated[str, typer.Argument(help="map_server .yaml o
     except InputError as exc:
         raise fail(str(exc)) from None
     for key in ("Free_Area", "Occupied_Area", "Total_Area"):
-        out_console.print(f"{key}: {values[key]:.2f}", highlight=False)
+        click.echo(f"{key}: {values[key]:.2f}")
 
 
 @app.command()
-def strategies(name: Annotated[str | None, typer.Argument(help="show this one's parameters")] = None):
+@click.argument("name", required=False)
+def strategies(name: str | None) -> None:
     """List the strategies, or one strategy's parameters with defaults and meaning."""
+    import json
+
     from mrexplore.params import describe
     from mrexplore.strategies import all_specs, get_spec, strategy_params
 
     if name is None:
-        table = Table("strategy", "what it does")
+        table = _table("strategy", "what it does")
         for key, spec in sorted(all_specs().items()):
             table.add_row(key, spec.summary)
-        out_console.print(table)
+        _print(table)
         return
     try:
         params = strategy_params(name)
     except InputError as exc:
         raise fail(str(exc)) from None
-    table = Table("parameter", "default", "meaning", title=f"{name}: {get_spec(name).summary}")
+    table = _table("parameter", "default", "meaning", title=f"{name}: {get_spec(name).summary}")
     for key, value, text in describe(params):
         table.add_row(key, json.dumps(value) if not isinstance(value, str) else value, text)
-    out_console.print(table)
+    _print(table)
 
 
 def _register_more() -> None:

@@ -1,4 +1,4 @@
-"""The ``batch`` and ``report`` commands, added to the main Typer app by :func:`register`.
+"""The ``batch`` and ``report`` commands, added to the main command group by :func:`register`.
 
 Thin commands: parse the options, call one library function, print. Input errors are one line on
 stderr and exit code 2; an interrupted batch says how to resume and exits with 130.
@@ -8,9 +8,9 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated
+from typing import TYPE_CHECKING
 
-import typer
+import click
 
 from mrexplore.errors import InputError
 
@@ -23,9 +23,9 @@ EXIT_INPUT = 2
 EXIT_INTERRUPTED = 130
 
 
-def _fail(message: str) -> typer.Exit:
-    typer.echo(f"error: {message}", err=True)
-    return typer.Exit(EXIT_INPUT)
+def _fail(message: str) -> SystemExit:
+    click.echo(f"error: {message}", err=True)
+    return SystemExit(EXIT_INPUT)
 
 
 def _plan(config: Path | None, worlds: str | None, starts: str | None, strategies: str | None,
@@ -78,31 +78,26 @@ class _Bar:
             self.progress.stop()
 
 
-def batch(
-    out: Annotated[Path, typer.Option(help="Batch folder (created; rerun to resume).")],
-    worlds: Annotated[str | None, typer.Option(
-        help="Comma-separated worlds, or 'all' [default: all].")] = None,
-    starts: Annotated[str | None, typer.Option(
-        help="Comma-separated start configurations [default: near].")] = None,
-    strategies: Annotated[str | None, typer.Option(
-        help="Comma-separated strategies [default: cfe,rrt].")] = None,
-    robots: Annotated[str | None, typer.Option(
-        help="Comma-separated team sizes [default: 3].")] = None,
-    runs: Annotated[int | None, typer.Option(help="Runs per grid point [default: 10].")] = None,
-    seed: Annotated[int | None, typer.Option(
-        help="Root seed; run r uses seed + r - 1 [default: 1].")] = None,
-    workers: Annotated[int | None, typer.Option(
-        help="Local worker processes [default: CPU count].")] = None,
-    scheduler: Annotated[str | None, typer.Option(
-        help="Dask scheduler address tcp://HOST:PORT, instead of local workers.")] = None,
-    settings: Annotated[list[str] | None, typer.Option(
-        "--set", help="A setting key=value for every run (sim.max_time=600, cfe.c_weight=3); "
-        "repeatable.")] = None,
-    config: Annotated[Path | None, typer.Option(
-        help="Experiment YAML; the options above override it.")] = None,
-    retry_failed: Annotated[bool, typer.Option(
-        help="Also rerun runs recorded as errors.")] = False,
-) -> None:
+@click.command("batch")
+@click.option("--out", type=click.Path(path_type=Path), required=True,
+              help="Batch folder (created; rerun to resume).")
+@click.option("--worlds", help="Comma-separated worlds, or 'all' [default: all].")
+@click.option("--starts", help="Comma-separated start configurations [default: near].")
+@click.option("--strategies", help="Comma-separated strategies [default: cfe,rrt].")
+@click.option("--robots", help="Comma-separated team sizes [default: 3].")
+@click.option("--runs", type=int, help="Runs per grid point [default: 10].")
+@click.option("--seed", type=int, help="Root seed; run r uses seed + r - 1 [default: 1].")
+@click.option("--workers", type=int, help="Local worker processes [default: CPU count].")
+@click.option("--scheduler", help="Dask scheduler address tcp://HOST:PORT, instead of local workers.")
+@click.option("--set", "settings", multiple=True,
+              help="A setting key=value for every run (sim.max_time=600, cfe.c_weight=3); repeatable.")
+@click.option("--config", type=click.Path(path_type=Path),
+              help="Experiment YAML; the options above override it.")
+@click.option("--retry-failed", is_flag=True, help="Also rerun runs recorded as errors.")
+def batch(out: Path, worlds: str | None, starts: str | None, strategies: str | None,
+          robots: str | None, runs: int | None, seed: int | None, workers: int | None,
+          scheduler: str | None, settings: tuple[str, ...], config: Path | None,
+          retry_failed: bool) -> None:
     """Run the factorial experiment worlds x starts x strategies x robots x runs into OUT.
 
     Finished runs are skipped, so rerunning the same command resumes an interrupted batch.
@@ -114,28 +109,27 @@ def batch(
     try:
         if workers is not None and scheduler is not None:
             raise InputError("give --workers or --scheduler, not both")
-        plan = _plan(config, worlds, starts, strategies, robots, runs, seed, settings or [])
+        plan = _plan(config, worlds, starts, strategies, robots, runs, seed, list(settings))
         with bar:
             summary = run_batch(plan, out, workers=workers or os.cpu_count() or 1,
                                 scheduler=scheduler, progress=bar, retry_failed=retry_failed)
     except InputError as exc:
         raise _fail(str(exc)) from None
     except KeyboardInterrupt:
-        typer.echo(f"interrupted after {bar.done} of {bar.total} runs; finished runs are kept in "
+        click.echo(f"interrupted after {bar.done} of {bar.total} runs; finished runs are kept in "
                    f"{out}; run the same command again to resume", err=True)
-        raise typer.Exit(EXIT_INTERRUPTED) from None
-    typer.echo(f"{summary.total} runs ({summary.skipped} already done, {summary.ran} run now, "
+        raise SystemExit(EXIT_INTERRUPTED) from None
+    click.echo(f"{summary.total} runs ({summary.skipped} already done, {summary.ran} run now, "
                f"{summary.failed} failed) -> {summary.results}")
 
 
-def report(
-    batch_dir: Annotated[Path, typer.Argument(help="A folder written by 'mrexplore batch'.")],
-    baseline: Annotated[str | None, typer.Option(
-        help="Strategy the others are compared with [default: rrt if present, else the first].")
-    ] = None,
-    out: Annotated[Path | None, typer.Option(
-        help="Report folder [default: BATCH_DIR/report].")] = None,
-) -> None:
+@click.command("report")
+@click.argument("batch_dir", type=click.Path(path_type=Path))
+@click.option("--baseline", help="Strategy the others are compared with "
+              "[default: rrt if present, else the first].")
+@click.option("--out", type=click.Path(path_type=Path),
+              help="Report folder [default: BATCH_DIR/report].")
+def report(batch_dir: Path, baseline: str | None, out: Path | None) -> None:
     """Tables (thesis Table 1 and 2, statistics), stats.txt/overlaps.txt and figures of a batch."""
     from mrexplore.report import write_report
 
@@ -143,11 +137,11 @@ def report(
         files = write_report(batch_dir, out, baseline)
     except InputError as exc:
         raise _fail(str(exc)) from None
-    typer.echo(f"{files.runs} runs ({files.incomplete} incomplete), baseline {files.baseline}: "
+    click.echo(f"{files.runs} runs ({files.incomplete} incomplete), baseline {files.baseline}: "
                f"{files.report} and {len(files.figures)} figures")
 
 
-def register(app: typer.Typer) -> None:
+def register(app: click.Group) -> None:
     """Add the ``batch`` and ``report`` commands to ``app``."""
-    app.command("batch")(batch)
-    app.command("report")(report)
+    app.add_command(batch)
+    app.add_command(report)

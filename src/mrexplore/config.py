@@ -12,8 +12,6 @@ import dataclasses
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from mrexplore.params import ParameterError, did_you_mean, param, replace_checked, to_int
 
 
@@ -236,6 +234,8 @@ def scenario_from_dict(data: dict[str, Any], base: Scenario | None = None) -> Sc
 def load_scenario(path: str | Path, base: Scenario | None = None) -> Scenario:
     """Read a scenario YAML file (same keys as :meth:`Scenario.to_dict`)."""
     path = Path(path)
+    import yaml  # only map and scenario files need it
+
     try:
         data = yaml.safe_load(path.read_text())
     except FileNotFoundError:

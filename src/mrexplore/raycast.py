@@ -3,9 +3,10 @@ by marching along a distance field).
 
 The walk visits, in order, every cell whose interior the ray passes through; where the ray passes
 exactly through a cell corner both side cells are tested, so no ray slips through a diagonal gap
-between two blocked cells. (A ray running exactly along a grid line tests the cells on one side.) In open space the ray jumps ahead by the cell's clearance (the distance from the cell centre
-to the nearest blocked cell centre, minus 1.5 cells, which no blocked cell can lie within), so the
-result is the same as walking every cell.
+between two blocked cells. (A ray running exactly along a grid line tests the cells on one side.)
+In open space the ray jumps ahead by the cell's clearance (the distance from the cell centre to the
+nearest blocked cell centre, minus 1.5 cells, which no blocked cell can lie within), so the result
+is the same as walking every cell.
 
 Distances are in metres; grids use the project's rule ``row = floor((y - oy) / res)``
 (:mod:`mrexplore.grid`). ``inf`` means "no hit". The compiled kernel is in ``_kernels.pyx``; its slow

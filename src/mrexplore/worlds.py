@@ -17,7 +17,6 @@ from importlib import resources
 from pathlib import Path
 
 import numpy as np
-import yaml
 from PIL import Image, UnidentifiedImageError
 
 from mrexplore.errors import InputError, MapError, StartError
@@ -246,6 +245,8 @@ def read_map_yaml(path: Path | str) -> OccupancyMap:
     """
     path = Path(path)
     where = f"map {str(path)!r}"
+    import yaml  # only map and scenario files need it
+
     try:
         meta = yaml.safe_load(path.read_text(encoding="utf-8"))
     except FileNotFoundError:

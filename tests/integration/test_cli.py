@@ -1,4 +1,4 @@
-"""The command line: Typer's runner for the commands, one real subprocess for the whole path."""
+"""The command line: click's runner for the commands, one real subprocess for the whole path."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import subprocess
 import sys
 
 import pytest
-from typer.testing import CliRunner
+from click.testing import CliRunner
 
 from mrexplore.cli import app
 

@@ -331,19 +331,18 @@ def test_interrupting_a_parallel_batch_keeps_finished_runs(tmp_path):
 
 
 # --------------------------------------------------------------------------------------------------
-# The commands (on a local Typer app: the real one is mrexplore.cli's)
+# The commands (on a local command group: the real one is mrexplore.cli's)
 
 
 @pytest.fixture
 def cli(monkeypatch):
-    import typer
-    from typer.testing import CliRunner
+    import click
+    from click.testing import CliRunner
 
     from mrexplore import cli_batch, experiments
 
     monkeypatch.setattr(experiments, "simulate_run", failing_runner)
-    app = typer.Typer()
-    app.command("version")(lambda: None)  # a second command, so that names are subcommands
+    app = click.Group()
     cli_batch.register(app)
     runner = CliRunner()
     return lambda *args: runner.invoke(app, [str(a) for a in args])
