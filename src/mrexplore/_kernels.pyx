@@ -299,13 +299,24 @@ cdef double FAR = 1e20
 
 
 cdef void edt_1d(const double* f, Py_ssize_t n, double* d, Py_ssize_t* v, double* z) noexcept nogil:
-    """Squared distance transform of one line (Felzenszwalb & Huttenlocher 2012)."""
-    cdef Py_ssize_t q, k = 0
+    """Squared distance transform of one line (Felzenszwalb & Huttenlocher 2012).
+
+    Cells at ``FAR`` (no feature) add no parabola: a line without features stays at ``FAR``.
+    """
+    cdef Py_ssize_t q, k = 0, first = 0
     cdef double s
-    v[0] = 0
+    while first < n and f[first] >= FAR:
+        first += 1
+    if first == n:
+        for q in range(n):
+            d[q] = FAR
+        return
+    v[0] = first
     z[0] = -INFINITY
     z[1] = INFINITY
-    for q in range(1, n):
+    for q in range(first + 1, n):
+        if f[q] >= FAR:
+            continue
         s = ((f[q] + q * q) - (f[v[k]] + v[k] * v[k])) / (2.0 * q - 2.0 * v[k])
         while s <= z[k]:
             k -= 1
