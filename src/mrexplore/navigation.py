@@ -68,7 +68,7 @@ class Navigator:
         self.tight_until = -math.inf  # follow the path cell by cell until then (after a bump)
         self.escape_until = -math.inf  # back off until then (after a bump)
         self._escaping = False
-        self.plans = 0
+        self.plans = 0  # plans made so far (a count for tests and diagnostics)
 
     # -- goals -------------------------------------------------------------------------------
     def send_goal(self, goal: Point, pose: Pose, t: float) -> None:

@@ -90,7 +90,7 @@ def trajectory_image(truth: OccupancyMap, merged: np.ndarray | None, trace_rows:
     return image
 
 
-def write_run(result: RunResult, out_dir: Path | str, debug_note: str | None = None) -> Path:
+def write_run(result: RunResult, out_dir: Path | str) -> Path:
     """Write every output of ``result`` into ``out_dir`` atomically; returns ``out_dir``."""
     out_dir = Path(out_dir)
     out_dir.parent.mkdir(parents=True, exist_ok=True)
