@@ -144,6 +144,8 @@ def _print(renderable) -> None:
 
 
 def _print_summary(metrics: dict, folder: Path) -> None:
+    from rich.markup import escape
+
     table = _table(title=f"{metrics['run_name']}: {metrics['stop_reason']}", show_header=False)
     for key in ("stop_reason", "exploration_time_s", "completeness", "explored_area_m2",
                 "seed_explored_ratio", "distance_m", "total_distance_m", "efficiency_m2_per_m",
@@ -151,7 +153,7 @@ def _print_summary(metrics: dict, folder: Path) -> None:
                 "wall_time_s", "real_time_factor", "error"):
         if key == "error" and not metrics.get(key):
             continue
-        table.add_row(key, _fmt(metrics.get(key)))
+        table.add_row(key, escape(_fmt(metrics.get(key))))
     _print(table)
     click.echo(f"files: {folder}")
 
@@ -190,22 +192,26 @@ def strategies(name: str | None) -> None:
     """List the strategies, or one strategy's parameters with defaults and meaning."""
     import json
 
+    from rich.markup import escape  # help texts hold units in brackets, like "[m]"
+
     from mrexplore.params import describe
     from mrexplore.strategies import all_specs, get_spec, strategy_params
 
     if name is None:
         table = _table("strategy", "what it does")
         for key, spec in sorted(all_specs().items()):
-            table.add_row(key, spec.summary)
+            table.add_row(key, escape(spec.summary))
         _print(table)
         return
     try:
         params = strategy_params(name)
     except InputError as exc:
         raise fail(str(exc)) from None
-    table = _table("parameter", "default", "meaning", title=f"{name}: {get_spec(name).summary}")
+    table = _table("parameter", "default", "meaning",
+                   title=escape(f"{name}: {get_spec(name).summary}"))
     for key, value, text in describe(params):
-        table.add_row(key, json.dumps(value) if not isinstance(value, str) else value, text)
+        shown = json.dumps(value) if not isinstance(value, str) else value
+        table.add_row(key, escape(shown), escape(text))
     _print(table)
 
 
