@@ -9,15 +9,13 @@ from __future__ import annotations
 import csv
 import json
 import math
-import os
-import shutil
-import tempfile
 from pathlib import Path
 
 import numpy as np
 from PIL import Image, ImageDraw
 
 from mrexplore.grid import FREE, OCCUPIED, OccupancyMap
+from mrexplore.results import atomic_dir
 from mrexplore.simulation import RunResult
 from mrexplore.worlds import write_map
 
@@ -93,16 +91,8 @@ def trajectory_image(truth: OccupancyMap, merged: np.ndarray | None, trace_rows:
 def write_run(result: RunResult, out_dir: Path | str) -> Path:
     """Write every output of ``result`` into ``out_dir`` atomically; returns ``out_dir``."""
     out_dir = Path(out_dir)
-    out_dir.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
-    try:
-        _write_files(result, tmp)
-        if out_dir.exists():
-            shutil.rmtree(out_dir)
-        os.replace(tmp, out_dir)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
+    with atomic_dir(out_dir, replace=True) as folder:
+        _write_files(result, folder)
     return out_dir
 
 

@@ -136,8 +136,7 @@ def atomic_dir(final: str | Path, *, replace: bool = False) -> Iterator[Path]:
 
 def remove_stale_temps(folder: str | Path) -> int:
     """Remove hidden entries (names starting with ``.``) of ``folder``: temporary siblings left by
-    writers that were killed between writing and renaming (ours carry :data:`TEMP_MARK`,
-    :func:`mrexplore.outputs.write_run` uses ``.<name>.<random>``).
+    writers that were killed between writing and renaming (they carry :data:`TEMP_MARK`).
 
     Only call this on a folder that holds nothing else hidden and that no other process is
     writing into. Returns how many entries were removed.
