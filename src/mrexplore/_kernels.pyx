@@ -147,8 +147,9 @@ def integrate_scan(float[:, ::1] logodds, double px, double py, const double[::1
     """
     cdef Py_ssize_t rows = logodds.shape[0], cols = logodds.shape[1]
     cdef Py_ssize_t i, row, col, r0, c0, idx, step_i
-    cdef double dx, dy, t_x, t_y, dt_x, dt_y, value, r, t_cur, t_next, r_lo, r_hi, ex, ey
-    cdef int step_c, step_r, inside
+    cdef double dx, dy, t_x, t_y, dt_x, dt_y, value, r, t_cur, t_next, r_lo, r_hi
+    cdef Py_ssize_t left_c, left_r
+    cdef int step_c, step_r
     cdef float* lp = &logodds[0, 0]
     cdef float old
     r0 = <Py_ssize_t>floor(py)
@@ -173,41 +174,18 @@ def integrate_scan(float[:, ::1] logodds, double px, double py, const double[::1
             t_cur = 0.0
             r_lo = r - AT_RANGE
             r_hi = r + extension
-            # a segment from inside the grid to a point inside it stays inside (the grid is
-            # convex): then the walk needs no bounds checks
-            ex = px + dx * r_hi
-            ey = py + dy * r_hi
-            inside = 0.0 <= ex < cols and 0.0 <= ey < rows and 0 <= row < rows and 0 <= col < cols
-            if inside:
-                while True:
-                    old = lp[idx]
-                    if old != old:
-                        old = 0.0
-                    t_next = t_x if t_x < t_y else t_y
-                    if (t_cur >= r_lo and t_cur > 0.0) or t_next > r_hi:
-                        value = old + l_hit
-                        lp[idx] = value if value < l_clamp else l_clamp
-                        break
-                    value = old - l_miss
-                    lp[idx] = value if value > -l_clamp else -l_clamp
-                    t_cur = t_next
-                    if t_x < t_y:
-                        idx += step_c
-                        t_x += dt_x
-                    elif t_y < t_x:
-                        idx += step_i
-                        t_y += dt_y
-                    else:
-                        idx += step_c + step_i
-                        t_x += dt_x
-                        t_y += dt_y
+            if not (0 <= row < rows and 0 <= col < cols):
                 continue
-            while 0 <= row < rows and 0 <= col < cols:
+            # cells left before the walk would leave the grid, per axis: one integer test per
+            # step instead of four bounds checks
+            left_c = cols - 1 - col if step_c > 0 else col
+            left_r = rows - 1 - row if step_r > 0 else row
+            while True:
                 old = lp[idx]
                 if old != old:  # never observed
                     old = 0.0
                 t_next = t_x if t_x < t_y else t_y
-                if (t_cur >= r - AT_RANGE and t_cur > 0.0) or t_next > r + extension:
+                if (t_cur >= r_lo and t_cur > 0.0) or t_next > r_hi:
                     value = old + l_hit
                     lp[idx] = value if value < l_clamp else l_clamp
                     break
@@ -215,16 +193,22 @@ def integrate_scan(float[:, ::1] logodds, double px, double py, const double[::1
                 lp[idx] = value if value > -l_clamp else -l_clamp
                 t_cur = t_next
                 if t_x < t_y:
-                    col += step_c
+                    if left_c == 0:
+                        break
+                    left_c -= 1
                     idx += step_c
                     t_x += dt_x
                 elif t_y < t_x:
-                    row += step_r
+                    if left_r == 0:
+                        break
+                    left_r -= 1
                     idx += step_i
                     t_y += dt_y
                 else:
-                    col += step_c
-                    row += step_r
+                    if left_c == 0 or left_r == 0:
+                        break
+                    left_c -= 1
+                    left_r -= 1
                     idx += step_c + step_i
                     t_x += dt_x
                     t_y += dt_y
