@@ -19,7 +19,7 @@ import time
 from pathlib import Path
 
 from mrexplore.experiments import load_plan, run_batch
-from mrexplore.results import read_results_csv
+from mrexplore.io.records import read_results_csv
 
 THESIS = Path(__file__).resolve().parents[1] / "examples" / "thesis.yaml"
 

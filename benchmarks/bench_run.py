@@ -79,7 +79,7 @@ def whole_process(args: list[str], repeat: int) -> tuple[float, list[float], dic
 def big_world(tmp: Path, size_m: float = 100.0) -> Path:
     """A generated 100 m x 100 m building: a grid of 10 m rooms with doors."""
     from mrexplore.grid import FREE, OCCUPIED, GridSpec, OccupancyMap
-    from mrexplore.worlds import write_map
+    from mrexplore.world import write_map
 
     n = int(size_m / 0.1)
     data = np.full((n, n), FREE, dtype=np.int8)
@@ -97,8 +97,9 @@ def big_world(tmp: Path, size_m: float = 100.0) -> Path:
 
 
 def in_process(settings: dict, max_time: float, world: str = "office") -> tuple[float, float]:
-    from mrexplore.config import Scenario, apply_settings
-    from mrexplore.simulation import Simulation
+    from mrexplore.config import Scenario
+    from mrexplore.experiments.settings import apply_settings
+    from mrexplore.sim.loop import Simulation
 
     scenario = apply_settings(Scenario(world=world, strategy="nearest"),
                               {"sim.max_time": max_time, **settings})
@@ -124,10 +125,10 @@ def kernels(repeat: int) -> list[tuple[str, float, float]]:
 
     from mrexplore.config import MappingConfig
     from mrexplore.imaging import distance_to, label8
-    from mrexplore.mapping import integrate_scan
-    from mrexplore.planning import dijkstra
-    from mrexplore.raycast import RayCaster, beam_angles
-    from mrexplore.worlds import load_world
+    from mrexplore.robot.mapping import integrate_scan
+    from mrexplore.robot.planning import dijkstra
+    from mrexplore.sim.raycast import RayCaster, beam_angles
+    from mrexplore.world import load_world
 
     truth = load_world("office").truth
     spec, blocked = truth.spec, truth.data != 0

@@ -41,7 +41,7 @@ def log_medians(folder: Path, world: str) -> tuple[float, float, int]:
 def one_run(args: tuple[str, str, int, float]) -> dict:
     """Metrics of one run, plus the time the thesis' explored ratio reached its threshold."""
     from mrexplore.config import Scenario
-    from mrexplore.simulation import run
+    from mrexplore.sim.loop import run
 
     world, strategy, seed, threshold = args
     result = run(Scenario(world=world, start="near", strategy=strategy, seed=seed))

@@ -99,7 +99,7 @@ AT_RANGE_CELLS = 1e-9
 
 def integrate_reference(logodds: np.ndarray, spec: GridSpec, sx: float, sy: float,
                         angles: np.ndarray, ranges: np.ndarray, config) -> None:
-    """Twin of :func:`mrexplore.mapping.integrate_scan` (in place, float32 like the kernel).
+    """Twin of :func:`mrexplore.robot.mapping.integrate_scan` (in place, float32 like the kernel).
 
     Per beam, with the sensor on the grid: skipped unless ``range <= used_range``. Going along
     the cells the beam crosses, in order, the *hit cell* is the first one that the beam enters at

@@ -5,7 +5,7 @@
 Compiled ahead of time (Cython) rather than just in time, so a short run does not pay a JIT
 start-up cost. Each kernel has a plain, slow reference twin in ``tests/reference.py`` that the tests
 compare it with on seeded random scenes. Public wrappers with docstrings live in
-:mod:`mrexplore.raycast`, :mod:`mrexplore.mapping` and :mod:`mrexplore.planning`.
+:mod:`mrexplore.sim.raycast`, :mod:`mrexplore.robot.mapping` and :mod:`mrexplore.robot.planning`.
 
 All positions are in *cell units* here: ``(px, py) = ((x - origin_x) / res, (y - origin_y) / res)``,
 so cell ``(row, col) = (floor(py), floor(px))``.
@@ -219,7 +219,7 @@ ctypedef pair[double, Py_ssize_t] Entry
 
 def dijkstra(const double[:, ::1] cost, Py_ssize_t start_r, Py_ssize_t start_c, Py_ssize_t goal_r,
              Py_ssize_t goal_c, const int[:, ::1] labels, int max_labels):
-    """8-connected shortest paths; see :func:`mrexplore.planning.dijkstra`."""
+    """8-connected shortest paths; see :func:`mrexplore.robot.planning.dijkstra`."""
     cdef Py_ssize_t rows = cost.shape[0], cols = cost.shape[1]
     dist_arr = np.full((rows, cols), np.inf)
     parent_arr = np.full(rows * cols, -1, dtype=np.int64)

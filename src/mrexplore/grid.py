@@ -7,7 +7,7 @@ World frame: metres, x east, y north, yaw counter-clockwise from +x. A grid is a
     col = floor((x - origin_x) / resolution)
 
 so row 0 is the *southern* edge (min y). map_server images store row 0 at the *top* (max y); the one
-flip between the two happens in :mod:`mrexplore.worlds` when reading or writing a file.
+flip between the two happens in :mod:`mrexplore.world` when reading or writing a file.
 
 Cell values follow ``nav_msgs/OccupancyGrid``: ``-1`` unknown, ``0`` free, ``100`` occupied (int8).
 """

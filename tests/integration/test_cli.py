@@ -9,7 +9,8 @@ import sys
 import pytest
 from click.testing import CliRunner
 
-from mrexplore.cli import app
+from mrexplore.cli import _fmt, app
+from mrexplore.evaluation.record import MACHINE_DEPENDENT, METRICS
 
 runner = CliRunner()
 
@@ -25,10 +26,7 @@ def test_run_json_prints_the_metrics(tmp_path):
     assert result.exit_code == 0, result.output
     metrics = json.loads(result.stdout)
     for key in ("world", "start", "strategy", "robots", "seed", "stop_reason", "complete",
-                "exploration_time_s", "time_to", "completeness", "explored_area_m2",
-                "seed_explored_ratio", "distance_m", "total_distance_m", "efficiency_m2_per_m",
-                "time_per_area_s_per_m2", "map_overlap", "map_accuracy", "sim_time_s",
-                "wall_time_s", "version"):
+                *(m.key for m in METRICS), "version", "start_poses", "scenario"):
         assert key in metrics
     assert set(metrics["time_to"]) == {"0.5", "0.75", "0.9", "0.95", "0.99"}
     assert set(metrics["map_overlap"]) == {"robot_1", "robot_2", "robot_3", "merged"}
@@ -36,10 +34,21 @@ def test_run_json_prints_the_metrics(tmp_path):
     assert written == metrics
 
 
-def test_run_summary_table(tmp_path):
-    result = invoke("run", *QUICK, "--out", str(tmp_path / "r"))
+def test_run_summary_prints_the_values_of_the_json_record(tmp_path):
+    result = runner.invoke(app, ["run", *QUICK, "--out", str(tmp_path / "r")],
+                           env={"COLUMNS": "250"})
     assert result.exit_code == 0, result.output
-    assert "completeness" in result.stdout and "stop_reason" in result.stdout
+    metrics = json.loads((tmp_path / "r" / "metrics.json").read_text())
+    rows = {}
+    for line in result.stdout.splitlines():
+        cells = [c.strip() for c in line.strip("│| ").split("│")]
+        if len(cells) == 2:
+            rows[cells[0]] = cells[1]
+    shown = [m.key for m in METRICS if m.summary]
+    assert set(shown) <= set(rows)
+    for key in ("stop_reason", *shown):
+        if key not in MACHINE_DEPENDENT:
+            assert rows[key] == _fmt(metrics[key]), key
 
 
 @pytest.mark.parametrize(("args", "needle"), [

@@ -16,8 +16,9 @@ pytest.importorskip("distributed", reason="dask.distributed is not installed (mr
 
 from mrexplore import strategies  # noqa: E402
 from mrexplore.experiments import ExperimentPlan, run_batch  # noqa: E402
+from mrexplore.io.atomic import atomic_dir, atomic_write_json  # noqa: E402
+from mrexplore.io.records import read_results_csv  # noqa: E402
 from mrexplore.params import param  # noqa: E402
-from mrexplore.results import atomic_dir, atomic_write_json, read_results_csv  # noqa: E402
 
 
 @dataclasses.dataclass(frozen=True)

@@ -9,9 +9,9 @@ import pytest
 
 from mrexplore.config import Scenario, SimConfig
 from mrexplore.grid import FREE, OCCUPIED, GridSpec, OccupancyMap
-from mrexplore.outputs import write_run
-from mrexplore.simulation import run
-from mrexplore.worlds import read_map_yaml, write_map
+from mrexplore.io.runfolder import write_run
+from mrexplore.sim.loop import run
+from mrexplore.world import read_map_yaml, write_map
 
 PAIRS = [(w, s) for w in ("blocks", "maze", "office", "warehouse") for s in ("near", "far")]
 

@@ -14,15 +14,7 @@ import pytest
 from mrexplore.grid import FREE, OCCUPIED, UNKNOWN, GridSpec, Point, Pose
 from mrexplore.params import ParameterError
 from mrexplore.strategies import GoalStatus, Observation, TeamInfo, make_strategy, strategy_params
-from mrexplore.strategies.cfe import (
-    CFE,
-    THESIS_PRESET,
-    CFEParams,
-    allocator_weights,
-    params_from_ros_yaml,
-    ros_int,
-)
-from mrexplore.strategies.cfe_allocate import (
+from mrexplore.strategies.cfe.allocate import (
     Candidate,
     Weights,
     discounts,
@@ -33,7 +25,7 @@ from mrexplore.strategies.cfe_allocate import (
     rank,
     target_cells,
 )
-from mrexplore.strategies.cfe_detect import (
+from mrexplore.strategies.cfe.detect import (
     Centroid,
     centroids_of,
     cluster_frontier_cells,
@@ -44,11 +36,19 @@ from mrexplore.strategies.cfe_detect import (
     sobel_magnitude,
     unknown_neighbours,
 )
-from mrexplore.strategies.cfe_filter import (
+from mrexplore.strategies.cfe.filter import (
     check_against_maps,
     excluded,
     gradient_walk,
     merge_centroids,
+)
+from mrexplore.strategies.cfe.strategy import (
+    CFE,
+    THESIS_PRESET,
+    CFEParams,
+    allocator_weights,
+    params_from_ros_yaml,
+    ros_int,
 )
 
 RES = 0.1

@@ -17,8 +17,8 @@ import pytest
 
 from mrexplore.grid import FREE, UNKNOWN, GridSpec, Point, Pose
 from mrexplore.strategies import GoalStatus, Observation, TeamInfo
-from mrexplore.strategies.cfe import CFE, CFEParams, allocator_weights
-from mrexplore.strategies.cfe_allocate import Candidate, rank
+from mrexplore.strategies.cfe.allocate import Candidate, rank
+from mrexplore.strategies.cfe.strategy import CFE, CFEParams, allocator_weights
 
 RES = 0.1
 

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
+from mrexplore.experiments.conformance import ConformanceError, check_strategy
 from mrexplore.strategies import known_names, make_strategy
-from mrexplore.strategies.conformance import ConformanceError, check_strategy
 
 
 @pytest.mark.slow

@@ -11,25 +11,25 @@ from scipy import ndimage
 from mrexplore.grid import FREE, OCCUPIED, UNKNOWN, GridSpec, Point, Pose
 from mrexplore.params import ParameterError
 from mrexplore.strategies.base import GoalStatus, Observation, TeamInfo
-from mrexplore.strategies.rrt import RRTExploration, RRTParams
-from mrexplore.strategies.rrt_assign import (
+from mrexplore.strategies.rrt.assign import (
     Assigner,
     discount,
     information_gain,
     revenues,
     window_half_width,
 )
-from mrexplore.strategies.rrt_filter import (
+from mrexplore.strategies.rrt.filter import (
     FrontierFilter,
     costmap_margin,
     disc_offsets,
     mean_shift,
     near_obstacle,
 )
-from mrexplore.strategies.rrt_tree import (
+from mrexplore.strategies.rrt.strategy import RRTExploration, RRTParams
+from mrexplore.strategies.rrt.tree import (
     FREE as EDGE_FREE,
 )
-from mrexplore.strategies.rrt_tree import (
+from mrexplore.strategies.rrt.tree import (
     FRONTIER,
     OBSTACLE,
     RRTDetector,

@@ -18,13 +18,9 @@ from mrexplore.experiments import (
     plan_from_dict,
     run_batch,
 )
+from mrexplore.io.atomic import atomic_dir, atomic_write_json
+from mrexplore.io.records import read_metrics, read_results_csv
 from mrexplore.params import ParameterError, param
-from mrexplore.results import (
-    atomic_dir,
-    atomic_write_json,
-    read_metrics,
-    read_results_csv,
-)
 
 WORLDS = ("office", "warehouse")
 
@@ -184,7 +180,7 @@ def test_experiment_yaml_refuses_unknown_keys(tmp_path):
 
 
 def test_defaults_are_the_thesis_grid():
-    from mrexplore.worlds import BUILTIN_WORLDS
+    from mrexplore.world import BUILTIN_WORLDS
 
     plan = ExperimentPlan()
     assert plan.worlds == tuple(BUILTIN_WORLDS) == plan_from_dict({"worlds": "all"}).worlds
@@ -339,9 +335,10 @@ def cli(monkeypatch):
     import click
     from click.testing import CliRunner
 
-    from mrexplore import cli_batch, experiments
+    from mrexplore.cli import batch as cli_batch
+    from mrexplore.experiments import batch
 
-    monkeypatch.setattr(experiments, "simulate_run", failing_runner)
+    monkeypatch.setattr(batch, "simulate_run", failing_runner)
     app = click.Group()
     cli_batch.register(app)
     runner = CliRunner()

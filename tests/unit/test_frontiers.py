@@ -11,8 +11,8 @@ from hypothesis.extra import numpy as hnp
 from reference import frontier_reference
 from scipy import ndimage
 
-from mrexplore.frontiers import frontier_clusters, frontier_mask
 from mrexplore.grid import FREE, OCCUPIED, UNKNOWN
+from mrexplore.robot.frontiers import frontier_clusters, frontier_mask
 
 VALUES = np.array([UNKNOWN, FREE, OCCUPIED], dtype=np.int8)
 

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 from mrexplore.config import RobotConfig
 from mrexplore.grid import GridSpec, Pose
-from mrexplore.kinematics import disc_hits_cells, discs_overlap, integrate, limit_velocity
+from mrexplore.sim.kinematics import disc_hits_cells, discs_overlap, integrate, limit_velocity
 
 ROBOT = RobotConfig()
 DT = 0.1

@@ -15,8 +15,8 @@ from reference import integrate_reference
 
 from mrexplore.config import MappingConfig
 from mrexplore.grid import FREE, OCCUPIED, UNKNOWN, GridSpec
-from mrexplore.mapping import RobotMap, integrate_scan, threshold_map
-from mrexplore.raycast import RayCaster, cast_rays
+from mrexplore.robot.mapping import RobotMap, integrate_scan, threshold_map
+from mrexplore.sim.raycast import RayCaster, cast_rays
 
 CONFIG = MappingConfig()
 

@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from mrexplore.grid import FREE, OCCUPIED, UNKNOWN, GridSpec, Pose
-from mrexplore.merge import IDENTITY, Merger, lookup_indices, merge_maps
+from mrexplore.robot.merge import IDENTITY, Merger, lookup_indices, merge_maps
 
 VALUES = np.array([UNKNOWN, FREE, OCCUPIED], dtype=np.int8)
 

@@ -1,5 +1,5 @@
-"""metrics: explorable cells, completeness, accuracy, overlap (thesis Appendix C), Trace, time_to
-and summary, with hand-computed values."""
+"""metrics: explorable cells, completeness, accuracy, overlap (thesis Appendix C), Trace and
+time_to, with hand-computed values (the run's summary metrics: test_record.py)."""
 
 from __future__ import annotations
 
@@ -7,18 +7,16 @@ import numpy as np
 import pytest
 from scipy import ndimage
 
-from mrexplore.grid import FREE, OCCUPIED, UNKNOWN
-from mrexplore.metrics import (
-    THRESHOLDS,
+from mrexplore.evaluation.metrics import (
     Explorable,
     Trace,
     explorable_mask,
     known_cells,
     map_accuracy,
     map_overlap,
-    summary,
     time_to,
 )
+from mrexplore.grid import FREE, OCCUPIED, UNKNOWN
 
 U, F, W = UNKNOWN, FREE, OCCUPIED  # W: wall
 
@@ -126,7 +124,7 @@ def make_trace() -> Trace:
 def test_trace_columns_and_rows():
     trace = make_trace()
     assert trace.columns() == [
-        "time_s", "completeness", "explored_area_m2", "seed_explored_ratio",
+        "time_s", "completeness", "explored_area_m2", "thesis_explored_ratio",
         "r1_x", "r1_y", "r1_yaw", "r1_dist_m", "r2_x", "r2_y", "r2_yaw", "r2_dist_m",
     ]
     rows = trace.rows()
@@ -142,27 +140,3 @@ def test_time_to_is_the_first_time_at_or_above_the_threshold():
     assert time_to(trace, 0.0) == 0.0
     assert time_to(trace, 0.99) is None
     assert time_to(Trace(n_robots=1), 0.5) is None
-
-
-def test_summary_of_a_run_that_reached_the_stop_threshold():
-    out = summary(make_trace(), 0.9, [3.0, 5.0], area=12.0, seed_ratio=0.8)
-    assert out["exploration_time_s"] == 1.5
-    assert out["time_to"] == {"0.5": 1.0, "0.75": 1.5, "0.9": 1.5, "0.95": 2.0, "0.99": None}
-    assert set(out["time_to"]) == {f"{th:g}" for th in THRESHOLDS}
-    assert out["completeness"] == 0.96
-    assert out["total_distance_m"] == 8.0 and out["mean_distance_m"] == 4.0
-    assert out["distance_m"] == [3.0, 5.0]
-    assert out["efficiency_m2_per_m"] == pytest.approx(12.0 / 8.0)
-    assert out["seed_efficiency_m2_per_m"] == pytest.approx(12.0 / 4.0)
-    assert out["time_per_area_s_per_m2"] == pytest.approx(1.5 / 12.0)
-    assert out["seed_time_per_ratio_s"] == pytest.approx(1.5 / 0.8)
-
-
-def test_summary_of_an_unfinished_or_empty_run():
-    out = summary(make_trace(), 0.99, [0.0, 0.0], area=12.0, seed_ratio=0.0)
-    assert out["exploration_time_s"] is None
-    assert out["time_per_area_s_per_m2"] == pytest.approx(2.0 / 12.0)  # the run's end time
-    assert out["efficiency_m2_per_m"] is None and out["seed_time_per_ratio_s"] is None
-    empty = summary(Trace(n_robots=1), 0.95, [], area=0.0, seed_ratio=0.0)
-    assert empty["completeness"] == 0.0 and empty["mean_distance_m"] == 0.0
-    assert empty["time_per_area_s_per_m2"] is None

@@ -10,9 +10,9 @@ import pytest
 
 from mrexplore.config import NavConfig, RobotConfig
 from mrexplore.grid import OCCUPIED, UNKNOWN, Point, Pose
-from mrexplore.kinematics import disc_hits_cells, integrate, limit_velocity
-from mrexplore.navigation import Navigator
-from mrexplore.planning import costmap
+from mrexplore.robot.navigation import Navigator
+from mrexplore.robot.planning import costmap
+from mrexplore.sim.kinematics import disc_hits_cells, integrate, limit_velocity
 from mrexplore.strategies.base import GoalStatus
 
 ROBOT = RobotConfig()

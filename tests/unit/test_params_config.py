@@ -13,12 +13,14 @@ from mrexplore.config import (
     NavConfig,
     RobotConfig,
     Scenario,
+)
+from mrexplore.errors import InputError
+from mrexplore.experiments.settings import (
     apply_settings,
     load_scenario,
     parse_set_options,
     scenario_from_dict,
 )
-from mrexplore.errors import InputError
 from mrexplore.params import ParameterError, describe, did_you_mean, param, replace_checked
 
 

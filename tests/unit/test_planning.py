@@ -11,7 +11,7 @@ from reference import dijkstra_reference
 
 from mrexplore.config import NavConfig
 from mrexplore.grid import FREE, OCCUPIED, UNKNOWN
-from mrexplore.planning import clearance, costmap, dijkstra, distance_field, extract_path, plan
+from mrexplore.robot.planning import clearance, costmap, dijkstra, distance_field, extract_path, plan
 
 NAV = NavConfig()
 RADIUS = 0.18

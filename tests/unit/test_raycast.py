@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from reference import ray_hit_reference
 
 from mrexplore.grid import GridSpec
-from mrexplore.raycast import RayCaster, beam_angles, cast_rays, clearance_cells
+from mrexplore.sim.raycast import RayCaster, beam_angles, cast_rays, clearance_cells
 
 TOL = 1e-9  # [m]
 

@@ -7,8 +7,7 @@ import math
 import pytest
 from scipy import stats
 
-from mrexplore.errors import InputError
-from mrexplore.report import (
+from mrexplore.analysis.report import (
     choose_baseline,
     compare,
     incomplete_runs,
@@ -18,11 +17,12 @@ from mrexplore.report import (
     summary,
     write_report,
 )
-from mrexplore.results import read_results_csv, write_results_csv
+from mrexplore.errors import InputError
+from mrexplore.io.records import read_results_csv, write_results_csv
 
 T_975_3 = 3.182446305284263  # Student t, 97.5 % quantile, 3 degrees of freedom (t tables: 3.182)
 
-CFE_TIME = [10.0, 12.0, 14.0, 16.0]  # seed_time_per_ratio_s of w1, seeds 1..4
+CFE_TIME = [10.0, 12.0, 14.0, 16.0]  # thesis_time_per_ratio_s of w1, seeds 1..4
 RRT_TIME = [20.0, 18.0, 22.0, 25.0]
 CFE_OVERLAP = [0.5, 0.6, 0.55, None]  # the last run has no value
 RRT_OVERLAP = [0.7, 0.75, 0.8, 0.72]
@@ -31,10 +31,10 @@ RRT_OVERLAP = [0.7, 0.75, 0.8, 0.72]
 def record(strategy, world, seed, time_ratio, overlap, complete=True, stop="explored"):
     return {"world": world, "start": "near", "strategy": strategy, "robots": 2, "run": seed,
             "seed": seed, "folder": f"runs/n2/{world}_near_{strategy}_{seed}",
-            "stop_reason": stop, "complete": complete, "seed_time_per_ratio_s": time_ratio,
+            "stop_reason": stop, "complete": complete, "thesis_time_per_ratio_s": time_ratio,
             "map_overlap_merged": overlap, "exploration_time_s": time_ratio,
             "sim_time_s": 99.0, "merged_free_m2": 300.5, "merged_occupied_m2": 20.25,
-            "seed_explored_ratio": 0.91, "r1_dist_m": 4.5, "r2_dist_m": 5.0,
+            "thesis_explored_ratio": 0.91, "r1_dist_m": 4.5, "r2_dist_m": 5.0,
             "map_overlap_robot_1": 0.9, "map_overlap_robot_2": 0.8}
 
 
@@ -62,7 +62,7 @@ def row_of(table, **match):
 
 def test_table1_percent_difference_and_p_values():
     table = compare(made_up(), "rrt")
-    time = row_of(table, world="w1", metric="seed_time_per_ratio_s")
+    time = row_of(table, world="w1", metric="thesis_time_per_ratio_s")
     assert time["strategy"] == "cfe" and time["baseline"] == "rrt"
     assert time["mean"] == 13.0 and time["mean_baseline"] == 21.25
     assert time["pct_diff"] == pytest.approx((13.0 - 21.25) / 21.25 * 100)  # -38.82 %
@@ -133,10 +133,10 @@ def test_mean_and_t_interval_by_hand():
 
 def test_summary_covers_every_metric_per_group_without_error_runs():
     table = summary(made_up())
-    rrt_time = row_of(table, world="w1", strategy="rrt", metric="seed_time_per_ratio_s")
+    rrt_time = row_of(table, world="w1", strategy="rrt", metric="thesis_time_per_ratio_s")
     assert rrt_time["n"] == 4 and rrt_time["mean"] == 21.25
     metrics = {r["metric"] for r in table}
-    assert {"seed_time_per_ratio_s", "map_overlap_merged", "r1_dist_m", "sim_time_s"} <= metrics
+    assert {"thesis_time_per_ratio_s", "map_overlap_merged", "r1_dist_m", "sim_time_s"} <= metrics
     assert not metrics & {"run", "seed", "robots", "complete"}
 
 
@@ -156,7 +156,7 @@ def test_write_report_writes_markdown_csv_twins_and_figures(tmp_path):
         folder = tmp_path / r["folder"]
         folder.mkdir(parents=True)
         (folder / "trace.csv").write_text(
-            "time_s,completeness,explored_area_m2,seed_explored_ratio,r1_x,r1_y,r1_yaw,r1_dist_m,"
+            "time_s,completeness,explored_area_m2,thesis_explored_ratio,r1_x,r1_y,r1_yaw,r1_dist_m,"
             "r2_x,r2_y,r2_yaw,r2_dist_m\n0,0.1,1,0.1,0,0,0,0,1,0,0,0\n5,0.9,9,0.9,2,1,0,2,1,3,0,3\n")
     files = write_report(tmp_path, baseline="rrt")
     out = tmp_path / "report"
@@ -164,7 +164,7 @@ def test_write_report_writes_markdown_csv_twins_and_figures(tmp_path):
     text = files.report.read_text()
     assert "Table 1" in text and "Table 2" in text and "-38.8" in text
     table1 = read_results_csv(out / "table1.csv")
-    assert row_of(table1, world="w1", metric="seed_time_per_ratio_s")["n_pairs"] == 4
+    assert row_of(table1, world="w1", metric="thesis_time_per_ratio_s")["n_pairs"] == 4
     assert len(read_results_csv(out / "table2.csv")) == 4
     assert (out / "summary.csv").is_file()
     assert (out / "stats.txt").read_text().splitlines() == stats_lines(records)

@@ -9,7 +9,7 @@ import pytest
 import yaml
 
 from mrexplore.grid import FREE, OCCUPIED, UNKNOWN
-from mrexplore.worlds import BUILTIN_WORLDS, load_world, read_map_yaml, world_stats
+from mrexplore.world import BUILTIN_WORLDS, load_world, read_map_yaml, world_stats
 
 SEED_MAPS = Path(__file__).resolve().parents[2].parent / "shared" / "reference" / "seed_maps"
 

@@ -12,11 +12,9 @@ from scipy import ndimage
 
 from mrexplore.errors import InputError, MapError, StartError
 from mrexplore.grid import FREE, OCCUPIED, UNKNOWN, GridSpec, OccupancyMap, Pose
-from mrexplore.worlds import (
+from mrexplore.world import (
     BUILTIN_WORLDS,
     World,
-    _parse_world_text,
-    clear_cells,
     list_worlds,
     load_world,
     parse_poses,
@@ -25,6 +23,8 @@ from mrexplore.worlds import (
     world_stats,
     write_map,
 )
+from mrexplore.world.builtin import _parse_world_text
+from mrexplore.world.starts import clear_cells
 
 RADIUS = 0.18  # the Kobuki disc
 

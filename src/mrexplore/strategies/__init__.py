@@ -1,75 +1,59 @@
-"""Strategy registry: a plain dict from name to :class:`StrategySpec`.
+"""Strategy registry: one mapping from name to :class:`StrategySpec`, or to a lazy entry point.
 
 A user strategy is one file and one registration::
 
     from mrexplore.strategies import StrategySpec, register
     register(StrategySpec("mine", "my coordination idea", MyParams, MyStrategy))
 
-``factory(params)`` must return a fresh :class:`~mrexplore.strategies.base.Strategy`. The command
-line finds such a file with ``--plugin FILE.py``, which also puts it on ``MREXPLORE_PLUGINS``
-(paths separated by ``os.pathsep``) so that batch worker processes load it too.
+``factory(params)`` must return a fresh :class:`~mrexplore.strategies.base.Strategy`. The built-in
+strategies are entry points ``"module:attribute"`` in the same mapping, imported the first time
+their name is asked for, so a run imports only the strategy it uses. The command line finds a
+plugin file with ``--plugin FILE.py``, which also puts it on ``MREXPLORE_PLUGINS`` (paths separated
+by ``os.pathsep``) so that batch worker processes load it too.
 """
 
 from __future__ import annotations
 
-import dataclasses
+import importlib
 import os
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 from mrexplore.params import ParameterError, did_you_mean, replace_checked
 from mrexplore.strategies.base import (
-    DebugSink,
+    HOOKS,
     GoalStatus,
     Observation,
     Strategy,
+    StrategySpec,
     TeamInfo,
 )
 
 __all__ = [
+    "HOOKS",
+    "PLUGINS_ENV",
     "REGISTRY",
-    "all_specs",
-    "get_spec",
-    "known_names",
-    "load_plugin",
-    "DebugSink",
     "GoalStatus",
     "Observation",
     "Strategy",
     "StrategySpec",
     "TeamInfo",
+    "all_specs",
+    "get_spec",
+    "known_names",
+    "load_plugin",
     "make_strategy",
     "register",
     "strategy_params",
 ]
 
-
-@dataclasses.dataclass(frozen=True)
-class StrategySpec:
-    """A registered strategy.
-
-    Attributes:
-        name: what ``--strategy`` takes.
-        summary: one line for ``mrexplore strategies``.
-        params_cls: frozen dataclass of the strategy's parameters (fields made with ``param``).
-        factory: ``factory(params) -> Strategy``.
-        preset: parameter values that this name sets over the dataclass defaults
-            (``cfe-thesis`` is ``cfe`` with the thesis' Appendix F values).
-    """
-
-    name: str
-    summary: str
-    params_cls: type
-    factory: Callable[[Any], Strategy]
-    preset: tuple[tuple[str, Any], ...] = ()
-
-
-REGISTRY: dict[str, StrategySpec] = {}
-
-# Built-in strategies register themselves when first asked for, so a run imports only the
-# strategy it uses (a strategy may pull in heavy dependencies).
-_BUILTIN_MODULES = {"nearest": "nearest", "cfe": "cfe", "cfe-thesis": "cfe", "rrt": "rrt"}
+# name -> a registered spec, or the "module:attribute" entry point of a built-in one
+REGISTRY: dict[str, StrategySpec | str] = {
+    "nearest": "mrexplore.strategies.nearest:SPEC",
+    "cfe": "mrexplore.strategies.cfe.strategy:SPEC",
+    "cfe-thesis": "mrexplore.strategies.cfe.strategy:THESIS_SPEC",
+    "rrt": "mrexplore.strategies.rrt.strategy:SPEC",
+}
 
 
 def register(spec: StrategySpec) -> StrategySpec:
@@ -78,24 +62,25 @@ def register(spec: StrategySpec) -> StrategySpec:
     return spec
 
 
-def _load_builtin(module_name: str) -> None:
-    import importlib
-
-    module = importlib.import_module(f"mrexplore.strategies.{module_name}")
-    module.register_all(register)
+def _resolve(name: str) -> StrategySpec:
+    entry = REGISTRY[name]
+    if isinstance(entry, str):
+        module_name, attribute = entry.split(":")
+        entry = getattr(importlib.import_module(module_name), attribute)
+        assert isinstance(entry, StrategySpec) and entry.name == name, entry
+        REGISTRY[name] = entry
+    return entry
 
 
 def known_names() -> list[str]:
     """Every strategy name: the built-ins, the plugins and whatever was registered."""
     _load_env_plugins()
-    return sorted(set(_BUILTIN_MODULES) | set(REGISTRY))
+    return sorted(REGISTRY)
 
 
 def all_specs() -> dict[str, StrategySpec]:
     """Every strategy, importing the built-ins that were not loaded yet."""
-    for module_name in sorted(set(_BUILTIN_MODULES.values())):
-        _load_builtin(module_name)
-    return dict(REGISTRY)
+    return {name: _resolve(name) for name in known_names()}
 
 
 PLUGINS_ENV = "MREXPLORE_PLUGINS"
@@ -130,17 +115,14 @@ def _load_env_plugins() -> None:
 
 
 def get_spec(name: str) -> StrategySpec:
-    if name not in REGISTRY and name in _BUILTIN_MODULES:
-        _load_builtin(_BUILTIN_MODULES[name])
     if name not in REGISTRY:
         _load_env_plugins()
-    try:
-        return REGISTRY[name]
-    except KeyError:
+    if name not in REGISTRY:
         names = known_names()
         raise ParameterError(
             f"unknown strategy '{name}'{did_you_mean(name, names)}; known: {', '.join(names)}"
-        ) from None
+        )
+    return _resolve(name)
 
 
 def strategy_params(name: str, overrides: dict[str, Any] | None = None):

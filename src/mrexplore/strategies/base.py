@@ -11,28 +11,27 @@ Sending a robot the goal it already has is allowed and changes nothing.
 
 A strategy must be deterministic given the generator passed to ``reset`` and must keep its state
 between calls; it must not read a global random state. Check a strategy with
-:func:`mrexplore.strategies.conformance.check_strategy`.
+:func:`mrexplore.experiments.conformance.check_strategy` (or ``mrexplore check FILE.py``).
+
+Optional hooks: a strategy may offer more than ``reset`` and ``decide``. Each hook is a protocol
+here (:data:`HOOKS`), and a strategy's :class:`StrategySpec` *declares* the hooks it offers; the
+simulator uses a hook only when it is declared, never by probing for attributes.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from enum import Enum
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
 from mrexplore.grid import GridSpec, Point, Pose
+from mrexplore.robot.status import GoalStatus
 
-
-class GoalStatus(str, Enum):
-    """Navigation status of a robot's current goal (actionlib GoalStatus names)."""
-
-    NONE = "NONE"  # no goal was ever sent, or it was cancelled
-    PENDING = "PENDING"  # received, not yet planned
-    ACTIVE = "ACTIVE"  # a path exists and the robot follows it
-    SUCCEEDED = "SUCCEEDED"  # the robot came within the goal tolerance
-    ABORTED = "ABORTED"  # no plan, or no progress
+__all__ = ["HOOKS", "DebugOutput", "GoalStatus", "Observation", "Strategy",
+           "StrategySpec", "TeamInfo"]
 
 
 @dataclass(frozen=True)
@@ -82,6 +81,12 @@ class Observation:
     statuses: tuple[GoalStatus, ...]
     spec: GridSpec
     map_stamp: int = 0
+    alive: tuple[bool, ...] = ()
+
+    def is_alive(self, index: int) -> bool:
+        """Whether robot ``index`` still takes part in the run (all robots do unless a fault
+        model took one out; a goal for a robot that is out is ignored)."""
+        return not self.alive or self.alive[index]
 
 
 @runtime_checkable
@@ -97,17 +102,40 @@ class Strategy(Protocol):
         """Return the goals that change (robot index -> goal, or None to cancel)."""
 
 
-@dataclass
-class DebugSink:
-    """Where a strategy may record what it saw and decided, when the user asks for ``--debug``.
+class DebugOutput(Protocol):
+    """Hook ``"debug"``: write the strategy's insides (what it saw and decided) for ``--debug``."""
 
-    ``records`` collects one dict per decision (JSON-serialisable values and numpy arrays);
-    the CLI writes them out. A strategy checks ``enabled`` before doing extra work.
+    def enable_debug(self, out_dir: Path) -> None:
+        """From now on, write debug files into ``out_dir`` (it exists)."""
+
+
+# Every optional hook a strategy may declare in its spec, by name.
+HOOKS: dict[str, type] = {"debug": DebugOutput}
+
+
+@dataclass(frozen=True)
+class StrategySpec:
+    """A registered strategy.
+
+    Attributes:
+        name: what ``--strategy`` takes.
+        summary: one line for ``mrexplore strategies``.
+        params_cls: frozen dataclass of the strategy's parameters (fields made with ``param``).
+        factory: ``factory(params) -> Strategy``.
+        preset: parameter values that this name sets over the dataclass defaults
+            (``cfe-thesis`` is ``cfe`` with the thesis' Appendix F values).
+        hooks: names of the optional hooks (:data:`HOOKS`) its strategies offer.
     """
 
-    enabled: bool = False
-    records: list[dict[str, Any]] = field(default_factory=list)
+    name: str
+    summary: str
+    params_cls: type
+    factory: Callable[[Any], Strategy]
+    preset: tuple[tuple[str, Any], ...] = ()
+    hooks: tuple[str, ...] = ()
 
-    def record(self, **values: Any) -> None:
-        if self.enabled:
-            self.records.append(values)
+    def __post_init__(self) -> None:
+        unknown = sorted(set(self.hooks) - set(HOOKS))
+        if unknown:
+            raise ValueError(f"strategy '{self.name}': unknown hooks {unknown} "
+                             f"(known: {', '.join(HOOKS)})")

@@ -14,11 +14,11 @@ import math
 
 import numpy as np
 
-from mrexplore.frontiers import frontier_clusters
 from mrexplore.grid import OCCUPIED, UNKNOWN, Point
 from mrexplore.params import param
-from mrexplore.planning import clearance, distance_field
-from mrexplore.strategies.base import GoalStatus, Observation, TeamInfo
+from mrexplore.robot.frontiers import frontier_clusters
+from mrexplore.robot.planning import clearance, distance_field
+from mrexplore.strategies.base import GoalStatus, Observation, StrategySpec, TeamInfo
 
 
 @dataclasses.dataclass(frozen=True)
@@ -148,8 +148,5 @@ class Nearest:
             usable[max(r - reach, 0):r + reach + 1, max(c - reach, 0):c + reach + 1] = 0
 
 
-def register_all(register) -> None:
-    from mrexplore.strategies import StrategySpec
-
-    register(StrategySpec("nearest", "each robot to its nearest reachable frontier cluster "
-                          "(Yamauchi 1998), no cluster shared", NearestParams, Nearest))
+SPEC = StrategySpec("nearest", "each robot to its nearest reachable frontier cluster "
+                    "(Yamauchi 1998), no cluster shared", NearestParams, Nearest)

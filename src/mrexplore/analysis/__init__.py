@@ -1,0 +1,1 @@
+"""Batch analysis: the thesis' tables, statistics and figures of a batch folder."""

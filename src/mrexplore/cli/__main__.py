@@ -1,0 +1,5 @@
+"""``python -m mrexplore.cli``."""
+
+from mrexplore.cli import main
+
+main()

@@ -1,0 +1,147 @@
+"""The ``batch`` and ``report`` commands, added to the main command group by :func:`register`.
+
+Thin commands: parse the options, call one library function, print. Input errors are one line on
+stderr and exit code 2; an interrupted batch says how to resume and exits with 130.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import click
+
+from mrexplore.errors import InputError
+
+if TYPE_CHECKING:
+    from rich.progress import TaskID
+
+__all__ = ["register"]
+
+EXIT_INPUT = 2
+EXIT_INTERRUPTED = 130
+
+
+def _fail(message: str) -> SystemExit:
+    click.echo(f"error: {message}", err=True)
+    return SystemExit(EXIT_INPUT)
+
+
+def _plan(config: Path | None, worlds: str | None, starts: str | None, strategies: str | None,
+          robots: str | None, runs: int | None, seed: int | None, settings: list[str]):
+    """The experiment from --config (if any) with the options given on the command line on top."""
+    from mrexplore.experiments import ExperimentPlan, load_plan
+    from mrexplore.experiments.settings import parse_set_options
+
+    plan = load_plan(config) if config is not None else ExperimentPlan()
+    extra = parse_set_options(settings)
+    return plan.replace(worlds=worlds, starts=starts, strategies=strategies, robots=robots,
+                        runs=runs, seed=seed,
+                        settings={**plan.settings, **extra} if extra else None)
+
+
+class _Bar:
+    """A rich progress bar with ETA on stderr, fed by run_batch's (done, failed, total) callback."""
+
+    def __init__(self) -> None:
+        from rich.console import Console
+        from rich.progress import (
+            BarColumn,
+            MofNCompleteColumn,
+            Progress,
+            TextColumn,
+            TimeElapsedColumn,
+            TimeRemainingColumn,
+        )
+
+        self.progress = Progress(TextColumn("{task.description}"), BarColumn(),
+                                 MofNCompleteColumn(), TextColumn("{task.fields[failed]} failed"),
+                                 TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(),
+                                 console=Console(stderr=True))
+        self.task: TaskID | None = None
+        self.done = self.total = 0
+
+    def __call__(self, done: int, failed: int, total: int) -> None:
+        self.done, self.total = done, total
+        if self.task is None:  # the first call: the plan is valid and the runs begin
+            self.progress.start()
+            self.task = self.progress.add_task("runs", total=total, completed=done, failed=failed)
+        else:
+            self.progress.update(self.task, completed=done, failed=failed)
+
+    def __enter__(self) -> _Bar:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self.task is not None:
+            self.progress.stop()
+
+
+@click.command("batch")
+@click.option("--out", type=click.Path(path_type=Path), required=True,
+              help="Batch folder (created; rerun to resume).")
+@click.option("--worlds", help="Comma-separated worlds, or 'all' [default: all].")
+@click.option("--starts", help="Comma-separated start configurations [default: near].")
+@click.option("--strategies", help="Comma-separated strategies [default: cfe,rrt].")
+@click.option("--robots", help="Comma-separated team sizes [default: 3].")
+@click.option("--runs", type=int, help="Runs per grid point [default: 10].")
+@click.option("--seed", type=int, help="Root seed; run r uses seed + r - 1 [default: 1].")
+@click.option("--workers", type=int, help="Local worker processes [default: CPU count].")
+@click.option("--scheduler", help="Dask scheduler address tcp://HOST:PORT, instead of local workers.")
+@click.option("--set", "settings", multiple=True,
+              help="A setting key=value for every run (sim.max_time=600, cfe.c_weight=3); repeatable.")
+@click.option("--config", type=click.Path(path_type=Path),
+              help="Experiment YAML; the options above override it.")
+@click.option("--retry-failed", is_flag=True, help="Also rerun runs recorded as errors.")
+def batch(out: Path, worlds: str | None, starts: str | None, strategies: str | None,
+          robots: str | None, runs: int | None, seed: int | None, workers: int | None,
+          scheduler: str | None, settings: tuple[str, ...], config: Path | None,
+          retry_failed: bool) -> None:
+    """Run the factorial experiment worlds x starts x strategies x robots x runs into OUT.
+
+    Finished runs are skipped, so rerunning the same command resumes an interrupted batch.
+    Writes OUT/experiment.yaml, OUT/runs/... and OUT/results.csv.
+    """
+    from mrexplore.experiments import run_batch
+
+    bar = _Bar()
+    try:
+        if workers is not None and scheduler is not None:
+            raise InputError("give --workers or --scheduler, not both")
+        plan = _plan(config, worlds, starts, strategies, robots, runs, seed, list(settings))
+        with bar:
+            summary = run_batch(plan, out, workers=workers or os.cpu_count() or 1,
+                                scheduler=scheduler, progress=bar, retry_failed=retry_failed)
+    except InputError as exc:
+        raise _fail(str(exc)) from None
+    except KeyboardInterrupt:
+        click.echo(f"interrupted after {bar.done} of {bar.total} runs; finished runs are kept in "
+                   f"{out}; run the same command again to resume", err=True)
+        raise SystemExit(EXIT_INTERRUPTED) from None
+    click.echo(f"{summary.total} runs ({summary.skipped} already done, {summary.ran} run now, "
+               f"{summary.failed} failed) -> {summary.results}")
+
+
+@click.command("report")
+@click.argument("batch_dir", type=click.Path(path_type=Path))
+@click.option("--baseline", help="Strategy the others are compared with "
+              "[default: rrt if present, else the first].")
+@click.option("--out", type=click.Path(path_type=Path),
+              help="Report folder [default: BATCH_DIR/report].")
+def report(batch_dir: Path, baseline: str | None, out: Path | None) -> None:
+    """Tables (thesis Table 1 and 2, statistics), stats.txt/overlaps.txt and figures of a batch."""
+    from mrexplore.analysis.report import write_report
+
+    try:
+        files = write_report(batch_dir, out, baseline)
+    except InputError as exc:
+        raise _fail(str(exc)) from None
+    click.echo(f"{files.runs} runs ({files.incomplete} incomplete), baseline {files.baseline}: "
+               f"{files.report} and {len(files.figures)} figures")
+
+
+def register(app: click.Group) -> None:
+    """Add the ``batch`` and ``report`` commands to ``app``."""
+    app.add_command(batch)
+    app.add_command(report)

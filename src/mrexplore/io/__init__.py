@@ -1,0 +1,1 @@
+"""Files: atomic writes, run folders, run records and ``results.csv``."""

@@ -1,0 +1,40 @@
+"""The planar lidar: exact ray casting on the ground truth plus Gaussian range noise.
+
+Only the simulator calls this module (it reads the truth); mapping receives the resulting scan.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from mrexplore.config import LidarConfig
+from mrexplore.grid import Pose
+from mrexplore.sim.raycast import RayCaster, beam_angles
+from mrexplore.sim.scan import Scan
+
+
+class Lidar:
+    """A lidar of ``config`` mounted ``config.offset_x`` ahead of the robot centre, scanning the
+    truth held by ``caster`` (a :class:`~mrexplore.sim.sensors.Sensor`)."""
+
+    def __init__(self, config: LidarConfig, caster: RayCaster):
+        self.config = config
+        self.caster = caster
+        self.relative_angles = beam_angles(config.beams, math.radians(config.fov_deg))
+
+    def scan(self, pose: Pose, rng: np.random.Generator) -> Scan:
+        """Scan the truth from ``pose``.
+
+        Noise is added to every return; returns outside ``[range_min, range_max]`` become ``inf``.
+        """
+        c = self.config
+        sx = pose.x + c.offset_x * math.cos(pose.yaw)
+        sy = pose.y + c.offset_x * math.sin(pose.yaw)
+        angles = self.relative_angles + pose.yaw
+        ranges = self.caster.cast(sx, sy, angles, c.range_max)
+        if c.noise_sigma > 0.0:
+            ranges = ranges + rng.normal(0.0, c.noise_sigma, size=ranges.shape)
+        ranges[(ranges < c.range_min) | (ranges > c.range_max)] = np.inf
+        return Scan(sx, sy, angles, ranges)

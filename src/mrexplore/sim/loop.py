@@ -1,0 +1,331 @@
+"""The simulation loop: one :class:`Simulation` owns all mutable state of a run.
+
+Each physics step of ``dt`` simulated seconds: (1) move every robot under its limits, refusing moves
+into walls or teammates; (2) sense and map where the scan trigger fires; (3) publish robot maps every
+``map_update_interval``; (4) merge at ``merge_hz``; (5) let the strategy decide at its ``rate_hz``;
+(6) navigate: plan, follow, update goal statuses; (7) evaluate at ``eval_hz`` and apply the stop rule
+(:mod:`mrexplore.sim.stop`). Rates are whole numbers of steps (periods are rounded to the step).
+Time is simulated time; wall time is measured apart and reported only.
+
+Extension points (``docs/extending.md``): the sensor (:mod:`mrexplore.sim.sensors`), the
+observation model (:mod:`mrexplore.sim.observe`), per-robot liveness (:meth:`Simulation.take_out`:
+a robot out of the run neither moves, senses, publishes nor receives goals, and the stop rule
+counts only live robots), the strategy's declared hooks, and the run's output writers
+(:mod:`mrexplore.io.runfolder`).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from mrexplore import __version__
+from mrexplore.config import Scenario
+from mrexplore.errors import InputError, StrategyError
+from mrexplore.evaluation.metrics import Explorable, Trace
+from mrexplore.evaluation.record import Evidence, run_record
+from mrexplore.grid import FREE, OCCUPIED, OccupancyMap, Point, Pose
+from mrexplore.robot.mapping import RobotMap
+from mrexplore.robot.merge import IDENTITY, Merger
+from mrexplore.robot.navigation import STOP, Command, Navigator
+from mrexplore.robot.status import GoalStatus
+from mrexplore.sim.kinematics import disc_hits_cells, discs_overlap, integrate, limit_velocity
+from mrexplore.sim.observe import FullKnowledge, ObservationModel
+from mrexplore.sim.raycast import RayCaster
+from mrexplore.sim.sensors import make_sensor
+from mrexplore.sim.stop import StopRule
+from mrexplore.strategies import Strategy, TeamInfo, get_spec, make_strategy
+from mrexplore.world import World, load_world, resolve_starts
+
+ProgressFn = Callable[[float, float], None]
+
+
+@dataclass
+class RobotState:
+    """The simulator's view of one robot (true pose, velocities, travelled distance)."""
+
+    pose: Pose
+    belief: RobotMap
+    nav: Navigator
+    v: float = 0.0
+    w: float = 0.0
+    distance: float = 0.0
+    command: Command = STOP
+    scan_pose: Pose | None = None
+    scan_time: float = -math.inf
+    blocked_by_robot: bool = False
+    bumped: bool = False
+    alive: bool = True
+
+
+@dataclass
+class RunResult:
+    """What a run produced: metrics (the metrics.json content), trace and final maps."""
+
+    scenario: Scenario
+    metrics: dict
+    trace: Trace
+    truth: OccupancyMap
+    robot_maps: list[np.ndarray] = field(default_factory=list)
+    merged: np.ndarray | None = None
+    start_poses: tuple[Pose, ...] = ()
+
+
+def _every(period_s: float, dt: float, what: str) -> int:
+    if not period_s > 0:
+        raise InputError(f"{what} must be positive, got {period_s}")
+    return max(1, int(round(period_s / dt)))
+
+
+class Simulation:
+    """A run of ``scenario``; call :meth:`run` once."""
+
+    def __init__(self, scenario: Scenario, world: World | None = None,
+                 strategy: Strategy | None = None, debug_dir: Path | None = None,
+                 observation_model: ObservationModel | None = None):
+        self.wall_start = time.perf_counter()
+        self.scenario = scenario
+        self.world = world if world is not None else load_world(scenario.world)
+        truth = self.world.truth
+        self.spec = spec = truth.spec
+        self.blocked = truth.data != FREE  # walls, and unknown truth cells of imported maps
+        self.caster = RayCaster(self.blocked, spec)
+        self.starts = resolve_starts(self.world, scenario.start, scenario.robots,
+                                     scenario.robot.radius, scenario.seed)
+        self.strategy = strategy if strategy is not None else make_strategy(
+            scenario.strategy, scenario.strategy_overrides())
+        if debug_dir is not None:
+            if "debug" not in get_spec(scenario.strategy).hooks:
+                raise InputError(f"strategy '{scenario.strategy}' has no debug output")
+            Path(debug_dir).mkdir(parents=True, exist_ok=True)
+            self.strategy.enable_debug(Path(debug_dir))  # type: ignore[attr-defined]
+        self.observation_model = observation_model or FullKnowledge()
+        seeds = np.random.SeedSequence(scenario.seed).spawn(scenario.robots + 1)
+        self.strategy_rng = np.random.default_rng(seeds[0])
+        self.noise_rngs = [np.random.default_rng(s) for s in seeds[1:]]
+        self.sensor = make_sensor(scenario, self.caster)
+        self.robots = [
+            RobotState(pose=p, belief=RobotMap.empty(spec),
+                       nav=Navigator(spec, scenario.robot, scenario.nav))
+            for p in self.starts
+        ]
+        n = scenario.robots
+        self.merger = Merger(spec, [spec] * n, [IDENTITY] * n)
+        self.explorable = Explorable.of(truth.data, [spec.cell_of(p.x, p.y) for p in self.starts])
+        truth_known = np.count_nonzero((truth.data == FREE) | (truth.data == OCCUPIED))
+        self.thesis_total_m2 = float(truth_known) * spec.resolution**2
+        sim = scenario.sim
+        self.dt = sim.dt
+        if not sim.dt > 0:
+            raise InputError(f"sim.dt must be positive, got {sim.dt}")
+        self.publish_every = _every(scenario.mapping.map_update_interval, sim.dt,
+                                    "mapping.map_update_interval")
+        self.merge_every = _every(1.0 / sim.merge_hz if sim.merge_hz > 0 else 0, sim.dt,
+                                  "sim.merge_hz")
+        self.eval_every = _every(1.0 / sim.eval_hz if sim.eval_hz > 0 else 0, sim.dt,
+                                 "sim.eval_hz")
+        rate = float(getattr(self.strategy, "rate_hz", 0.0))
+        self.decide_every = _every(1.0 / rate if rate > 0 else 0, sim.dt, "strategy rate_hz")
+        self.merged = np.full(spec.shape, -1, dtype=np.int8)
+        self.map_stamp = 0
+        self.trace = Trace(n_robots=n)
+        self.stop_rule = StopRule(sim)
+
+    # -- the team as the observation model sees it (TeamView) --------------------------------
+    def published_maps(self) -> list[np.ndarray]:
+        return [r.belief.published for r in self.robots]
+
+    def poses(self) -> list[Pose]:
+        return [r.pose for r in self.robots]
+
+    def goals(self) -> list[Point | None]:
+        return [r.nav.goal for r in self.robots]
+
+    def statuses(self) -> list[GoalStatus]:
+        return [r.nav.status for r in self.robots]
+
+    def alive(self) -> list[bool]:
+        return [r.alive for r in self.robots]
+
+    def take_out(self, index: int) -> None:
+        """Take robot ``index`` out of the run: it stops where it is and stays an obstacle; its
+        last published map stays in the merge; it is given no goals and senses nothing."""
+        robot = self.robots[index]
+        robot.alive = False
+        robot.v = robot.w = 0.0
+        robot.command = STOP
+        robot.nav.cancel()
+
+    # -- phases ------------------------------------------------------------------------------
+    def _move(self) -> None:
+        cfg = self.scenario.robot
+        for i, robot in enumerate(self.robots):
+            if not robot.alive:
+                continue
+            cmd = robot.command
+            v, w = (0.0, robot.w) if cmd.stop else (robot.v, robot.w)
+            v, w = limit_velocity(v, w, cmd.v, cmd.w, cfg, self.dt)
+            if cmd.stop:
+                v = 0.0
+            new = integrate(robot.pose, v, w, self.dt)
+            others = [(r.pose.x, r.pose.y) for j, r in enumerate(self.robots) if j != i]
+            robot.blocked_by_robot = robot.bumped = False
+            if disc_hits_cells(self.blocked, self.spec, new.x, new.y, cfg.radius):
+                robot.bumped = True
+            elif discs_overlap(new.x, new.y, others, cfg.radius):
+                robot.blocked_by_robot = True
+            if robot.bumped or robot.blocked_by_robot:
+                # the move is refused; turning on the spot is always possible for a disc
+                robot.pose = Pose(robot.pose.x, robot.pose.y, new.yaw)
+                robot.v = 0.0
+                robot.w = w
+                continue
+            robot.distance += math.hypot(new.x - robot.pose.x, new.y - robot.pose.y)
+            robot.pose, robot.v, robot.w = new, v, w
+
+    def _sense(self, t: float) -> None:
+        m = self.scenario.mapping
+        for i, robot in enumerate(self.robots):
+            if not robot.alive:
+                continue
+            last = robot.scan_pose
+            if last is not None:
+                if t - robot.scan_time < m.temporal_update - 1e-9:
+                    continue
+                moved = math.hypot(robot.pose.x - last.x, robot.pose.y - last.y)
+                turned = abs(math.remainder(robot.pose.yaw - last.yaw, math.tau))
+                if moved < m.linear_update and turned < m.angular_update:
+                    continue
+            scan = self.sensor.scan(robot.pose, self.noise_rngs[i])
+            robot.belief.integrate(scan.x, scan.y, scan.angles, scan.ranges, m)
+            robot.scan_pose, robot.scan_time = robot.pose, t
+
+    def _publish(self) -> None:
+        for robot in self.robots:
+            if robot.alive:
+                robot.nav.update_map(robot.belief.publish())
+        self.map_stamp += 1
+
+    def _merge(self) -> None:
+        merged = self.merger.merge(self.published_maps())
+        merged.flags.writeable = False
+        self.merged = merged
+        self.map_stamp += 1
+
+    def _decide(self, t: float) -> None:
+        name = self.scenario.strategy
+        try:
+            goals = self.strategy.decide(self.observation_model.observe(self, t))
+        except Exception as exc:  # a user strategy may raise anything: the run records it
+            raise StrategyError(f"strategy '{name}' raised {type(exc).__name__}: {exc}") from exc
+        if not isinstance(goals, dict):
+            raise StrategyError(f"strategy '{name}' returned {type(goals).__name__}, not a dict")
+        for index, goal in goals.items():
+            if not isinstance(index, (int, np.integer)) or not 0 <= index < len(self.robots):
+                raise StrategyError(f"strategy '{name}' returned a goal for unknown robot {index!r}")
+            robot = self.robots[int(index)]
+            if not robot.alive:
+                continue
+            if goal is None:
+                robot.nav.cancel()
+                continue
+            point = self._check_goal(name, int(index), goal)
+            robot.nav.send_goal(point, robot.pose, t)
+
+    def _check_goal(self, name: str, index: int, goal) -> Point:
+        try:
+            x, y = float(goal[0]), float(goal[1])
+        except (TypeError, ValueError, IndexError):
+            raise StrategyError(f"strategy '{name}' returned {goal!r} for robot {index + 1}, "
+                                "not a point (x, y)") from None
+        if not (math.isfinite(x) and math.isfinite(y)) or not self.spec.contains_point(x, y):
+            x0, x1, y0, y1 = self.spec.bounds
+            raise StrategyError(f"strategy '{name}' returned goal ({x:.2f}, {y:.2f}) for robot "
+                                f"{index + 1}, off the map (x {x0:g}..{x1:g}, y {y0:g}..{y1:g})")
+        return Point(x, y)
+
+    def _navigate(self, t: float) -> None:
+        for i, robot in enumerate(self.robots):
+            if not robot.alive:
+                continue
+            mates = [(r.pose.x, r.pose.y) for j, r in enumerate(self.robots) if j != i]
+            robot.command = robot.nav.step(robot.pose, t, mates, robot.blocked_by_robot,
+                                           robot.bumped)
+
+    def _evaluate(self, t: float, progress: ProgressFn | None) -> str | None:
+        correct = self.explorable.correct(self.merged)
+        n = max(self.explorable.count, 1)
+        completeness = correct / n
+        known = int(np.count_nonzero(self.merged != -1))
+        area = known * self.spec.resolution**2
+        poses = [(r.pose.x, r.pose.y, r.pose.yaw) for r in self.robots]
+        self.trace.add(t, completeness, area, area / self.thesis_total_m2, poses,
+                       [r.distance for r in self.robots])
+        if progress is not None:
+            progress(t, completeness)
+        live = [r.nav.status for r in self.robots if r.alive]
+        return self.stop_rule.check(t, completeness, correct, live)
+
+    # -- the loop ----------------------------------------------------------------------------
+    def run(self, progress: ProgressFn | None = None) -> RunResult:
+        """Run to a stop reason and return the result."""
+        n = len(self.robots)
+        team = TeamInfo(n_robots=n, start_poses=tuple(self.starts), spec=self.spec,
+                        robot_radius=self.scenario.robot.radius,
+                        sensor_range=min(self.scenario.mapping.used_range,
+                                         self.scenario.lidar.range_max),
+                        goal_tolerance=self.scenario.nav.goal_tolerance)
+        error = None
+        reason = None
+        step = 0
+        try:
+            self.strategy.reset(team, self.strategy_rng)
+            while reason is None:
+                t = step * self.dt
+                if step > 0:
+                    self._move()
+                self._sense(t)
+                if step % self.publish_every == 0:
+                    self._publish()
+                if step % self.merge_every == 0:
+                    self._merge()
+                if step % self.decide_every == 0:
+                    self._decide(t)
+                self._navigate(t)
+                if step % self.eval_every == 0:
+                    reason = self._evaluate(t, progress)
+                step += 1
+        except StrategyError as exc:
+            reason, error = "error", str(exc)
+            if not self.trace.time or self.trace.time[-1] != step * self.dt:
+                self._evaluate(step * self.dt, None)
+        return self._result(reason, error)
+
+    def _result(self, reason: str, error: str | None) -> RunResult:
+        sc = self.scenario
+        robot_maps = self.published_maps()
+        evidence = Evidence(
+            trace=self.trace, stop_at=sc.sim.stop_at,
+            distances=tuple(r.distance for r in self.robots), merged=self.merged,
+            robot_maps=tuple(robot_maps), truth=self.world.truth.data,
+            resolution=self.spec.resolution, explorable_cells=self.explorable.count,
+            thesis_total_m2=self.thesis_total_m2,
+            wall_time_s=time.perf_counter() - self.wall_start)
+        identity = {"world": self.world.name, "start": sc.start, "strategy": sc.strategy,
+                    "robots": sc.robots, "seed": sc.seed, "run_name": sc.name()}
+        provenance = {"version": __version__, "start_poses": [list(p) for p in self.starts],
+                      "scenario": sc.to_dict()}
+        metrics = run_record(identity, reason, error, evidence, provenance)
+        return RunResult(scenario=sc, metrics=metrics, trace=self.trace, truth=self.world.truth,
+                         robot_maps=robot_maps, merged=self.merged, start_poses=self.starts)
+
+
+def run(scenario: Scenario, *, progress: ProgressFn | None = None,
+        debug_dir: Path | None = None) -> RunResult:
+    """Run ``scenario`` once (InputError for bad input before the run starts)."""
+    return Simulation(scenario, debug_dir=debug_dir).run(progress)

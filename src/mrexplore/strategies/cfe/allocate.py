@@ -1,0 +1,322 @@
+"""CFE allocator: centroid validation, path cost, goal and pose discounts, utility (thesis 4.3).
+
+As the seed's ``Environment::compileCentroid``, ``findFeasibleCentroid``, ``cellDiscount`` and
+``evaluateFrontiers`` really behave (``reference/cfe_as_implemented.md`` 4.4):
+
+* **Which centroids.** The filter's list (or the robot's own centroids when no filter list was
+  ever received). A filter centroid off the merged map is projected onto the border along the line
+  from the robot; one inside is kept only if it is still a Sobel frontier of the merged map or
+  "unknown" (more than ``unknown_cell_thres`` of its 8 neighbours unknown). Own centroids are not
+  re-checked. Centroids on the same cell collapse into the last one.
+* **Cost.** The original plans with navfn on a costmap without sensor sources, so its path is in
+  practice a straight line; here it is the digital straight line (Bresenham-equivalent) from the
+  robot's cell to the centroid's cell over the merged grid. The length of each step (1 or sqrt 2
+  cells) is counted as free, non-free (unknown or occupied) or out-of-map by the cell it enters,
+  and ``cost = min(1, (free + obs_mult * nonfree + oob_mult * oob) / diag)`` with ``diag`` the
+  merged grid's diagonal in cells.
+* **Discount.** Alpha blending over the teammates' current goals within ``radius``:
+  ``gd <- gd + (1 - gd)(1 - dist / radius)``; the same over the teammates' poses, after each
+  teammate multiplied by ``w = min(1, dist(self, teammate) / damping)``; then
+  ``d = max(gd, pd) + (1 - max(gd, pd)) min(gd, pd)``. Only teammates strictly within ``radius``
+  count. The discount is evaluated at the centroid's cell.
+* **Utility.** ``u = -c_weight cost + i_weight ig - d_weight d``; the ranking is by utility,
+  highest first (ties: the first in (col, row) order).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import NamedTuple
+
+import numpy as np
+
+from mrexplore.grid import FREE, OCCUPIED, GridSpec, Point, Pose
+from mrexplore.robot.planning import distance_field, extract_path
+from mrexplore.strategies.cfe.detect import Centroid
+
+
+class Candidate(NamedTuple):
+    """One evaluated centroid (a row of the thesis' Appendix E table).
+
+    Attributes:
+        row, col: the goal cell in the merged grid.
+        x, y: its centre [m] (the goal sent to navigation).
+        ig: normalised information gain.
+        free, nonfree, oob: path length [cells] through free, non-free and off-map cells.
+        cost: normalised path cost in [0, 1].
+        goal_discount, pose_discount, discount: the blended discounts in [0, 1].
+        utility: the weighted sum.
+    """
+
+    row: int
+    col: int
+    x: float
+    y: float
+    ig: float
+    free: float
+    nonfree: float
+    oob: float
+    cost: float
+    goal_discount: float
+    pose_discount: float
+    discount: float
+    utility: float
+
+
+class Weights(NamedTuple):
+    """Allocator constants (see :class:`mrexplore.strategies.cfe.CFEParams`)."""
+
+    obs_mult: float
+    oob_mult: float
+    c_weight: float
+    d_weight: float
+    i_weight: float
+    radius: float  # discount radius [m]
+    damping: float  # pose damping distance [m]; 0 disables the damping
+    diag: float  # merged grid diagonal [cells]
+    planned: bool = False  # cost along the cheapest path on the merged map, not the straight line
+
+
+def project_to_border(
+    row: int, col: int, robot_row: int, robot_col: int, rows: int, cols: int
+) -> tuple[int, int]:
+    """Project an off-map cell onto the map border along the line from the robot (``findInMap``).
+
+    The side is the one the cell lies farthest beyond; the crossing is truncated to a cell and
+    clamped into the grid. (The original's axis-parallel branches always pick the top row or the
+    last column through a misplaced ternary; here they pick the side the cell lies beyond.)
+
+    Examples:
+        >>> project_to_border(5, 14, 5, 2, 10, 10)   # straight east, past the last column
+        (5, 9)
+    """
+    beyond = {"south": row, "west": col, "east": cols - 1 - col, "north": rows - 1 - row}
+    side = min(beyond, key=lambda s: beyond[s])  # ties: the original's if-chain order
+    d_row, d_col = row - robot_row, col - robot_col
+    if d_row == 0 and d_col == 0:
+        return row, col
+    if d_col == 0:
+        row = 0 if beyond["south"] < beyond["north"] else rows - 1
+    elif d_row == 0:
+        col = 0 if beyond["west"] < beyond["east"] else cols - 1
+    else:
+        slope = d_row / d_col
+        offset = robot_row - slope * robot_col
+        if side == "south":
+            row, col = 0, int(-offset / slope)
+        elif side == "west":
+            row, col = int(offset), 0
+        elif side == "east":
+            row, col = int(slope * (cols - 1) + offset), cols - 1
+        else:
+            row, col = rows - 1, int((rows - 1 - offset) / slope)
+    return min(max(row, 0), rows - 1), min(max(col, 0), cols - 1)
+
+
+def line_cells(r0: int, c0: int, r1: int, c1: int) -> tuple[np.ndarray, np.ndarray]:
+    """Cells of the digital straight line from ``(r0, c0)`` to ``(r1, c1)``, both included.
+
+    Each step moves at most one cell along each axis (a Bresenham-equivalent DDA, rounding half up).
+
+    Returns:
+        ``(rows, cols)``: int64 arrays of ``max(|dr|, |dc|) + 1`` cells.
+
+    Examples:
+        >>> rows, cols = line_cells(0, 0, 1, 3)
+        >>> rows.tolist(), cols.tolist()
+        ([0, 0, 1, 1], [0, 1, 2, 3])
+    """
+    d_row, d_col = r1 - r0, c1 - c0
+    n = max(abs(d_row), abs(d_col))
+    if n == 0:
+        return np.array([r0], dtype=np.int64), np.array([c0], dtype=np.int64)
+    k = np.arange(n + 1, dtype=np.int64)
+    rows = r0 + np.floor_divide(2 * k * d_row + n, 2 * n)
+    cols = c0 + np.floor_divide(2 * k * d_col + n, 2 * n)
+    return rows, cols
+
+
+def path_lengths(
+    grid: np.ndarray, start: tuple[int, int], goal: tuple[int, int]
+) -> tuple[float, float, float]:
+    """Path length [cells] of the straight line from ``start`` to ``goal``, split by cell class.
+
+    Args:
+        grid: int8 (rows, cols) merged map.
+        start, goal: ``(row, col)`` cells (the start may lie off the grid).
+
+    Returns:
+        ``(free, nonfree, oob)``: each step's length (1 or sqrt 2) goes to the class of the cell
+        it enters: free (value 0), non-free (unknown or occupied), or off the grid.
+    """
+    rows, cols = line_cells(start[0], start[1], goal[0], goal[1])
+    step = np.hypot(np.diff(rows), np.diff(cols))
+    rows, cols = rows[1:], cols[1:]
+    inside = (rows >= 0) & (rows < grid.shape[0]) & (cols >= 0) & (cols < grid.shape[1])
+    value = np.full(rows.shape, FREE, dtype=np.int16)
+    value[inside] = grid[rows[inside], cols[inside]]
+    free = float(step[inside & (value == FREE)].sum())
+    nonfree = float(step[inside & (value != FREE)].sum())
+    oob = float(step[~inside].sum())
+    return free, nonfree, oob
+
+
+def planned_field(grid: np.ndarray, start: tuple[int, int], weights: Weights
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """Dijkstra from ``start`` over the merged map: free cells cost 1, unknown ``obs_mult``,
+    occupied cells are impassable (what a planner on the merged map would do)."""
+    cost = np.where(grid == FREE, 1.0, weights.obs_mult)
+    cost[grid == OCCUPIED] = np.inf
+    r, c = start
+    inside = 0 <= r < grid.shape[0] and 0 <= c < grid.shape[1]
+    if not inside:
+        return np.full(grid.shape, np.inf), np.full(grid.size, -1, dtype=np.int64)
+    return distance_field(cost, (r, c))
+
+
+def planned_lengths(grid: np.ndarray, parent: np.ndarray, goal: tuple[int, int]
+                    ) -> tuple[float, float, float] | None:
+    """``(free, nonfree, 0)`` step lengths [cells] along the planned path to ``goal``, or None."""
+    flat = goal[0] * grid.shape[1] + goal[1]
+    cells = extract_path(parent, grid.shape[1], goal)
+    if len(cells) < 2 and parent[flat] < 0:
+        return None if len(cells) < 1 else (0.0, 0.0, 0.0)
+    step = np.hypot(*np.diff(cells, axis=0).T)
+    value = grid[cells[1:, 0], cells[1:, 1]]
+    return float(step[value == FREE].sum()), float(step[value != FREE].sum()), 0.0
+
+
+def path_cost(free: float, nonfree: float, oob: float, weights: Weights) -> float:
+    """``min(1, (free + obs_mult nonfree + oob_mult oob) / diag)``."""
+    total = free + weights.obs_mult * nonfree + weights.oob_mult * oob
+    return min(1.0, total / weights.diag)
+
+
+def blend(discount: float, dist: float, radius: float) -> float:
+    """One alpha-blending step: ``d + (1 - d)(1 - dist / radius)``."""
+    return discount + (1.0 - discount) * (1.0 - dist / radius)
+
+
+def discounts(
+    point: Point,
+    me: Pose,
+    team_goals: Sequence[Point],
+    team_poses: Sequence[Pose],
+    radius: float,
+    damping: float,
+) -> tuple[float, float, float]:
+    """Goal, pose and combined discount of a target ``point`` [m] (``cellDiscount``).
+
+    Args:
+        point: the target [m].
+        me: this robot's pose (for the pose damping).
+        team_goals: the teammates' current goals, in robot order.
+        team_poses: the teammates' poses, in robot order.
+        radius: only teammates (goals, poses) closer than this [m] count.
+        damping: a teammate's pose term is scaled by ``min(1, dist(me, it) / damping)`` [m];
+            ``0`` disables the damping (weight 1).
+
+    Returns:
+        ``(goal_discount, pose_discount, discount)``.
+    """
+    goal_disc = 0.0
+    for goal in team_goals:
+        dist = math.hypot(point.x - goal.x, point.y - goal.y)
+        if dist < radius:
+            goal_disc = blend(goal_disc, dist, radius)
+    pose_disc = 0.0
+    for pose in team_poses:
+        dist = math.hypot(point.x - pose.x, point.y - pose.y)
+        if dist < radius:
+            apart = math.hypot(me.x - pose.x, me.y - pose.y)
+            weight = min(1.0, apart / damping) if damping > 0 else 1.0
+            pose_disc = blend(pose_disc, dist, radius) * weight
+    high, low = max(goal_disc, pose_disc), min(goal_disc, pose_disc)
+    return goal_disc, pose_disc, high + (1.0 - high) * low
+
+
+def utility(cost: float, ig: float, discount: float, weights: Weights) -> float:
+    """``-c_weight cost + i_weight ig - d_weight discount``."""
+    return -weights.c_weight * cost + weights.i_weight * ig - weights.d_weight * discount
+
+
+def target_cells(
+    centroids: Sequence[Centroid],
+    spec: GridSpec,
+    robot_cell: tuple[int, int],
+    magnitude: np.ndarray,
+    unknown_count: np.ndarray,
+    *,
+    validate: bool,
+    frontier_thres: float,
+    upper_thres: float,
+    unknown_cell_thres: int,
+) -> dict[tuple[int, int], float]:
+    """The goal cells ``{(col, row): ig}`` that the allocator evaluates (``compileCentroid``).
+
+    Args:
+        centroids: the filter's list, or the robot's own centroids.
+        spec: merged map geometry.
+        robot_cell: ``(row, col)`` of the robot.
+        magnitude, unknown_count: float / int (rows, cols) of the merged map.
+        validate: check in-map centroids against the merged map (the filter's list only).
+        frontier_thres, upper_thres: magnitude band of a frontier.
+        unknown_cell_thres: "unknown" means more than this many unknown neighbours.
+    """
+    rows, cols = spec.shape
+    targets: dict[tuple[int, int], float] = {}
+    for centroid in centroids:
+        row, col = spec.cell_of(centroid.x, centroid.y)
+        if not spec.contains_cell(row, col):
+            row, col = project_to_border(row, col, *robot_cell, rows, cols)
+        elif validate:
+            inner = 0 < row < rows - 1 and 0 < col < cols - 1
+            edge = inner and frontier_thres <= magnitude[row, col] <= upper_thres
+            if not edge and unknown_count[row, col] <= unknown_cell_thres:
+                continue
+        targets[(col, row)] = centroid.ig
+    return targets
+
+
+def rank(
+    targets: dict[tuple[int, int], float],
+    grid: np.ndarray,
+    spec: GridSpec,
+    me: Pose,
+    team_goals: Sequence[Point],
+    team_poses: Sequence[Pose],
+    weights: Weights,
+) -> list[Candidate]:
+    """Evaluate every target cell and rank them by utility, highest first.
+
+    Args:
+        targets: ``{(col, row): ig}`` from :func:`target_cells`.
+        grid: int8 (rows, cols) merged map.
+        spec: its geometry.
+        me: this robot's pose.
+        team_goals, team_poses: the teammates' current goals and poses.
+        weights: allocator constants.
+    """
+    start = spec.cell_of(me.x, me.y)
+    out = []
+    field = planned_field(grid, start, weights) if weights.planned else None
+    for col, row in sorted(targets):
+        ig = targets[(col, row)]
+        x, y = spec.point_of(row, col)
+        if field is None:
+            free, nonfree, oob = path_lengths(grid, start, (row, col))
+        else:
+            if not np.isfinite(field[0][row, col]):
+                continue  # no plan: the centroid is dropped, like a failed makePlan
+            lengths = planned_lengths(grid, field[1], (row, col))
+            if lengths is None:
+                continue
+            free, nonfree, oob = lengths
+        cost = path_cost(free, nonfree, oob, weights)
+        gd, pd, d = discounts(Point(x, y), me, team_goals, team_poses, weights.radius,
+                              weights.damping)
+        u = utility(cost, ig, d, weights)
+        out.append(Candidate(row, col, x, y, ig, free, nonfree, oob, cost, gd, pd, d, u))
+    out.sort(key=lambda c: -c.utility)  # stable: ties keep (col, row) order
+    return out

@@ -1,0 +1,387 @@
+"""The filter node of rrt_exploration (``filter.py``): mean-shift clustering and validity tests.
+
+Each cycle clusters the stored points plus the newly detected ones with a flat-kernel mean shift
+(scikit-learn ``MeanShift(bandwidth=0.3)`` with its defaults), **replaces the store by the cluster
+centres**, and only then drops invalid centres from the *published* list, so invalid centres stay
+in the store for good (``keep_invalid_in_store``). A centre is invalid when any robot's global
+costmap there is above ``costmap_clearing_threshold``, or when the unknown area within half the
+info radius on the merged map is below 0.2 m^2.
+
+The costmap is not simulated: its test is replaced by the distance from the centre's cell to the
+nearest occupied cell of each robot's published map, against the distance at which costmap_2d's
+inflation cost crosses the threshold (reference notes, sections 1.6 and 6.1). The distance is
+tested only at the centres (a window of cell offsets), which gives the distance transform's answer
+without computing it over the whole map.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from mrexplore.grid import OCCUPIED, GridSpec
+from mrexplore.strategies.rrt.assign import information_gain
+
+BANDWIDTH = 0.3  # [m] MeanShift(bandwidth=0.3), hard-coded in filter.py
+MAX_ITER = 300  # scikit-learn default
+STOP_FRACTION = 1e-3  # sklearn: a seed has converged when it moves less than 1e-3 * bandwidth
+MIN_GAIN = 0.2  # [m^2] filter.py: informationGain(map, c, 0.5 * info_radius) < 0.2 -> invalid
+
+
+@numba.njit(cache=True)
+def _buckets(X, radius):
+    """Hash points into a dense grid of square buckets at least ``radius`` wide.
+
+    The bucket side doubles until there are at most ``4 * len(X) + 4096`` buckets, so memory
+    stays O(M) whatever the spread of the points.
+
+    Returns:
+        ``(x0, y0, size, nx, ny, heads, order)``: bucket ``(bx, by) = floor((p - (x0, y0)) /
+        size)``, numbered ``by * nx + bx``, holds ``order[heads[b]:heads[b + 1]]`` (ascending).
+    """
+    m = len(X)
+    x0 = X[:, 0].min()
+    y0 = X[:, 1].min()
+    size = radius * (1.0 + 1e-9)  # 3x3 buckets cover every ball, rounding included
+    nx = int((X[:, 0].max() - x0) / size) + 1
+    ny = int((X[:, 1].max() - y0) / size) + 1
+    while nx * ny > 4 * m + 4096:
+        size *= 2.0
+        nx = int((X[:, 0].max() - x0) / size) + 1
+        ny = int((X[:, 1].max() - y0) / size) + 1
+    cell = np.empty(m, dtype=np.int64)
+    heads = np.zeros(nx * ny + 1, dtype=np.int64)
+    for i in range(m):
+        bx = min(int((X[i, 0] - x0) / size), nx - 1)
+        by = min(int((X[i, 1] - y0) / size), ny - 1)
+        cell[i] = by * nx + bx
+        heads[cell[i] + 1] += 1
+    for c in range(nx * ny):
+        heads[c + 1] += heads[c]
+    fill = heads[:-1].copy()
+    order = np.empty(m, dtype=np.int64)
+    for i in range(m):  # in index order, so every bucket lists ascending indices
+        order[fill[cell[i]]] = i
+        fill[cell[i]] += 1
+    return x0, y0, size, nx, ny, heads, order
+
+
+@numba.njit(cache=True)
+def _ball(X, grid, radius, qx, qy, out):
+    """Indices of the points within ``radius`` (``dx^2 + dy^2 <= radius^2``) of ``(qx, qy)``.
+
+    Writes them in ascending order into ``out`` and returns how many there are.
+    """
+    x0, y0, size, nx, ny, heads, order = grid
+    cx = int(math.floor((qx - x0) / size))
+    cy = int(math.floor((qy - y0) / size))
+    r2 = radius * radius
+    n = 0
+    lo_x = max(cx - 1, 0)
+    hi_x = min(cx + 1, nx - 1)
+    for by in range(max(cy - 1, 0), min(cy + 1, ny - 1) + 1):
+        if lo_x > hi_x:
+            break
+        # the buckets of one row are contiguous in ``order``
+        for k in range(heads[by * nx + lo_x], heads[by * nx + hi_x + 1]):
+            j = order[k]
+            if (X[j, 0] - qx) ** 2 + (X[j, 1] - qy) ** 2 <= r2:
+                out[n] = j
+                n += 1
+    for i in range(1, n):  # insertion sort: balls hold few points
+        v = out[i]
+        k = i - 1
+        while k >= 0 and out[k] > v:
+            out[k + 1] = out[k]
+            k -= 1
+        out[k + 1] = v
+    return n
+
+
+@numba.njit(cache=True)
+def _converge_nb(X, bandwidth, max_iter, stop):
+    """Hill-climb every point of ``X`` as a seed (sklearn ``_mean_shift_single_seed``).
+
+    Returns:
+        ``(means, counts)``: (M, 2) final mean of each seed and (M,) number of points within
+        ``bandwidth`` of its last-but-one position (sklearn's intensity; 0 drops the seed).
+    """
+    grid = _buckets(X, bandwidth)
+    means = np.empty_like(X)
+    counts = np.zeros(len(X), dtype=np.int64)
+    buf = np.empty(len(X), dtype=np.int64)
+    for s in range(len(X)):
+        mx = X[s, 0]
+        my = X[s, 1]
+        completed = 0
+        while True:
+            n = _ball(X, grid, bandwidth, mx, my, buf)
+            if n == 0:
+                break
+            sx = 0.0
+            sy = 0.0
+            for k in range(n):  # sequential sums in index order, as np.mean(axis=0) does
+                sx += X[buf[k], 0]
+                sy += X[buf[k], 1]
+            old_x, old_y = mx, my
+            mx = sx / n
+            my = sy / n
+            if math.sqrt((mx - old_x) ** 2 + (my - old_y) ** 2) < stop or completed == max_iter:
+                break
+            completed += 1
+        means[s, 0] = mx
+        means[s, 1] = my
+        counts[s] = n
+    return means, counts
+
+
+@numba.njit(cache=True)
+def _suppress_nb(centres, bandwidth):
+    """Walk the ranked centres; each kept one removes the later ones within ``bandwidth``."""
+    grid = _buckets(centres, bandwidth)
+    unique = np.ones(len(centres), dtype=np.bool_)
+    buf = np.empty(len(centres), dtype=np.int64)
+    for i in range(len(centres)):
+        if unique[i]:
+            n = _ball(centres, grid, bandwidth, centres[i, 0], centres[i, 1], buf)
+            for k in range(n):
+                unique[buf[k]] = False
+            unique[i] = True
+    return unique
+
+
+@numba.njit(cache=True)
+def _rank_nb(means, counts):
+    """sklearn's centre dictionary, ranked by ``(intensity, centre)`` descending.
+
+    Seeds with intensity 0 are dropped; equal centres collapse to one key whose intensity is the
+    *last* seed's (dict assignment). Done as: order by ``(x, y, seed)``, keep the last of each
+    run of equal centres, reverse (``x, y`` descending), then a stable counting sort by
+    intensity, descending.
+
+    Returns:
+        ``(centres, intensities)``: (k, 2) and (k,) int64.
+    """
+    seeds = np.flatnonzero(counts > 0)
+    order = seeds[np.argsort(means[seeds, 0])]
+    start = 0
+    while start < len(order):  # runs of equal x: insertion sort by (y, seed)
+        end = start + 1
+        while end < len(order) and means[order[end], 0] == means[order[start], 0]:
+            end += 1
+        for i in range(start + 1, end):
+            v = order[i]
+            k = i - 1
+            while k >= start and (means[order[k], 1] > means[v, 1] or (
+                    means[order[k], 1] == means[v, 1] and order[k] > v)):
+                order[k + 1] = order[k]
+                k -= 1
+            order[k + 1] = v
+        start = end
+    keep = np.ones(len(order), dtype=np.bool_)
+    for i in range(len(order) - 1):
+        a, b = order[i], order[i + 1]
+        keep[i] = means[a, 0] != means[b, 0] or means[a, 1] != means[b, 1]
+    unique = order[keep][::-1]
+    top = counts[unique].max() if len(unique) else 0
+    slots = np.zeros(top + 2, dtype=np.int64)
+    for u in unique:
+        slots[top - counts[u] + 1] += 1
+    for c in range(top + 1):
+        slots[c + 1] += slots[c]
+    ranked = np.empty(len(unique), dtype=np.int64)
+    for u in unique:
+        ranked[slots[top - counts[u]]] = u
+        slots[top - counts[u]] += 1
+    return np.ascontiguousarray(means[ranked]), counts[ranked]
+
+
+def mean_shift(points, bandwidth: float = BANDWIDTH, max_iter: int = MAX_ITER):
+    """Flat-kernel mean shift with every point as a seed (sklearn ``MeanShift`` semantics).
+
+    1. every seed climbs: ``mean <- average of the points within bandwidth`` until it moves less
+       than ``1e-3 * bandwidth`` or after ``max_iter`` iterations;
+    2. centres are ranked by ``(number of points, centre)`` descending;
+    3. walking that ranking, each kept centre suppresses the later ones within ``bandwidth``.
+
+    "Within" is ``dx^2 + dy^2 <= bandwidth^2``. Radius queries use a bucket grid of side
+    ``bandwidth`` (compiled), which returns the same neighbour sets as a KD-tree query at a
+    fraction of the cost; an isolated seed costs one query.
+
+    Args:
+        points: (M, 2) points [m], M >= 1.
+        bandwidth: kernel radius [m].
+        max_iter: iteration cap per seed.
+
+    Returns:
+        ``(centres, intensities)``: (k, 2) float64 centres [m] strongest first, (k,) int64 counts.
+    """
+    X = np.ascontiguousarray(np.asarray(points, dtype=float).reshape(-1, 2))
+    return _mean_shift_nb(X, float(bandwidth), int(max_iter), STOP_FRACTION * bandwidth)
+
+
+@numba.njit(cache=True)
+def _mean_shift_nb(X, bandwidth, max_iter, stop):
+    """:func:`mean_shift` in one compiled call (no boxing between the phases)."""
+    means, counts = _converge_nb(X, bandwidth, max_iter, stop)
+    centres, intensities = _rank_nb(means, counts)
+    unique = _suppress_nb(centres, bandwidth)
+    return centres[unique], intensities[unique]
+
+
+def costmap_margin(threshold: float, inscribed_radius: float, cost_scaling_factor: float = 10.0,
+                   inflation_radius: float = 0.55) -> float:
+    """Distance to an obstacle [m] up to which a costmap cell reads ``> threshold``.
+
+    costmap_2d publishes raw cost ``c`` as ``1 + 97 * (c - 1) // 251`` (253 -> 99, 254 -> 100),
+    and inflates with ``c = 252 * exp(-factor * (d - r_inscribed))`` up to ``inflation_radius``.
+    Threshold 70 needs ``c >= 183``, i.e. ``d <= r_inscribed + 0.032``; threshold 50 gives 0.065.
+
+    Returns:
+        the margin [m]; ``-inf`` when no cost exceeds the threshold, 0 for lethal cells only.
+    """
+    table = [1 + (97 * (c - 1)) // 251 for c in range(1, 253)]
+    raw = next((c for c, v in zip(range(1, 253), table, strict=True) if v > threshold), None)
+    if raw is None:
+        if threshold < 99:
+            return inscribed_radius
+        return 0.0 if threshold < 100 else -math.inf
+    delta = math.log(252.0 / raw) / cost_scaling_factor
+    return min(inscribed_radius + delta, inflation_radius)
+
+
+def disc_offsets(resolution: float, margin: float) -> np.ndarray:
+    """(k, 2) int64 cell offsets ``(drow, dcol)`` whose centre distance is ``<= margin`` [m]."""
+    if margin < 0:
+        return np.zeros((0, 2), dtype=np.int64)
+    half = int(margin / resolution) + 1
+    di, dj = np.mgrid[-half : half + 1, -half : half + 1]
+    inside = np.sqrt((di * resolution) ** 2 + (dj * resolution) ** 2) <= margin
+    return np.column_stack([di[inside], dj[inside]]).astype(np.int64)
+
+
+@numba.njit(cache=True)
+def _near_obstacle_nb(grid, ox, oy, res, points, offsets, out):
+    rows, cols = grid.shape
+    for k in range(points.shape[0]):
+        r0 = int(math.floor((points[k, 1] - oy) / res))
+        c0 = int(math.floor((points[k, 0] - ox) / res))
+        if r0 < 0 or r0 >= rows or c0 < 0 or c0 >= cols:
+            out[k] = True  # outside the costmap array reads 100
+            continue
+        for m in range(offsets.shape[0]):
+            r = r0 + offsets[m, 0]
+            c = c0 + offsets[m, 1]
+            if 0 <= r < rows and 0 <= c < cols and grid[r, c] == OCCUPIED:
+                out[k] = True
+                break
+
+
+def near_obstacle(grid: np.ndarray, spec: GridSpec, points, offsets: np.ndarray) -> np.ndarray:
+    """The costmap test of one robot: is an occupied cell within the margin of each point?
+
+    Equivalent to ``distance_transform_edt(grid != 100) * res <= margin`` at each point's cell
+    (cell centre to cell centre), looked up only where needed; outside the grid is True.
+
+    Args:
+        grid: (rows, cols) int8 robot map.
+        spec: geometry of ``grid``.
+        points: (k, 2) points [m].
+        offsets: (m, 2) cell offsets of the margin disc (:func:`disc_offsets`).
+
+    Returns:
+        (k,) bool, True where the costmap would read above the threshold.
+    """
+    pts = np.ascontiguousarray(np.asarray(points, dtype=float).reshape(-1, 2))
+    out = np.zeros(len(pts), dtype=bool)
+    _near_obstacle_nb(np.ascontiguousarray(grid), spec.origin_x, spec.origin_y,
+                      spec.resolution, pts, offsets, out)
+    return out
+
+
+class FrontierFilter:
+    """The filter's state: the point store, the per-robot "costmaps" and the published list.
+
+    Args:
+        n_robots: team size.
+        info_radius: [m]; the information test uses half of it.
+        margin: [m] costmap-test distance (see :func:`costmap_margin`).
+        keep_invalid_in_store: faithful True; False also prunes the store.
+        float32_resolution: keep the ROS float32 window quirk in the information test.
+    """
+
+    def __init__(self, n_robots: int, info_radius: float, margin: float,
+                 keep_invalid_in_store: bool = True, float32_resolution: bool = True) -> None:
+        self.info_radius = info_radius
+        self.margin = margin
+        self.keep_invalid_in_store = keep_invalid_in_store
+        self.float32_resolution = float32_resolution
+        self.store = np.zeros((0, 2))
+        self.published = np.zeros((0, 2))
+        self.clusterings = 0
+        self._pending: list[np.ndarray] = []
+        self._offsets: dict[float, np.ndarray] = {}
+        self._valid = np.zeros(0, dtype=bool)  # validity of the store at map stamp _stamp
+        self._stamp: int | None = None
+
+    def add(self, points: np.ndarray) -> None:
+        """Queue detected points (k, 2) [m] for the next cycle."""
+        if len(points):
+            self._pending.append(np.asarray(points, dtype=float).reshape(-1, 2))
+
+    def cycle(self, merged: np.ndarray, robot_maps, spec: GridSpec,
+              map_stamp: int | None = None) -> np.ndarray:
+        """One filter loop; returns the published centres (k, 2) [m].
+
+        Args:
+            merged: (rows, cols) int8 merged map (information test).
+            robot_maps: each robot's published (rows, cols) int8 map (costmap test).
+            spec: geometry of the maps.
+            map_stamp: grows whenever a map changes; with no new point and the same stamp the
+                validity of the store cannot change and is reused (None: always recompute).
+        """
+        order = self._cluster()
+        if order is not None and map_stamp is not None and map_stamp == self._stamp:
+            valid = self._valid[order]
+        else:
+            valid = self.valid(self.store, merged, robot_maps, spec)
+        self.published = self.store[valid]
+        if not self.keep_invalid_in_store:
+            self.store, valid = self.published, valid[valid]
+        self._valid, self._stamp = valid, map_stamp
+        return self.published
+
+    def valid(self, centres: np.ndarray, merged: np.ndarray, robot_maps,
+              spec: GridSpec) -> np.ndarray:
+        """(k,) bool: passes the costmap test for every robot and the information test."""
+        if len(centres) == 0:
+            return np.zeros(0, dtype=bool)
+        offsets = self._offsets.get(spec.resolution)
+        if offsets is None:
+            offsets = self._offsets[spec.resolution] = disc_offsets(spec.resolution, self.margin)
+        bad = np.zeros(len(centres), dtype=bool)
+        for grid in robot_maps:
+            bad |= near_obstacle(grid, spec, centres, offsets)
+        gain = information_gain(merged, spec, centres, 0.5 * self.info_radius,
+                                self.float32_resolution)
+        return ~bad & (gain >= MIN_GAIN)
+
+    def _cluster(self) -> np.ndarray | None:
+        """Store <- mean-shift centres of store + pending points (before any validity test).
+
+        Returns:
+            the permutation applied to the store when no point was pending, else None.
+        """
+        if not self._pending:
+            # Stored centres are more than a bandwidth apart, so clustering them alone returns
+            # each with intensity 1: only the order changes, to (x, y) descending.
+            order = np.lexsort((self.store[:, 1], self.store[:, 0]))[::-1]
+            self.store = self.store[order]
+            return order
+        points = np.concatenate([self.store, *self._pending])
+        self._pending = []
+        self.clusterings += 1
+        self.store = points if len(points) == 1 else mean_shift(points)[0]
+        return None
