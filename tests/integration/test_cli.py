@@ -9,7 +9,8 @@ import sys
 import pytest
 from click.testing import CliRunner
 
-from mrexplore.cli import _fmt, app
+from mrexplore.cli import app
+from mrexplore.cli.common import fmt
 from mrexplore.evaluation.record import MACHINE_DEPENDENT, METRICS
 
 runner = CliRunner()
@@ -48,7 +49,7 @@ def test_run_summary_prints_the_values_of_the_json_record(tmp_path):
     assert set(shown) <= set(rows)
     for key in ("stop_reason", *shown):
         if key not in MACHINE_DEPENDENT:
-            assert rows[key] == _fmt(metrics[key]), key
+            assert rows[key] == fmt(metrics[key]), key
 
 
 @pytest.mark.parametrize(("args", "needle"), [

@@ -336,11 +336,13 @@ def cli(monkeypatch):
     from click.testing import CliRunner
 
     from mrexplore.cli import batch as cli_batch
+    from mrexplore.cli import report as cli_report
     from mrexplore.experiments import batch
 
     monkeypatch.setattr(batch, "simulate_run", failing_runner)
     app = click.Group()
-    cli_batch.register(app)
+    app.add_command(cli_batch.batch)
+    app.add_command(cli_report.report)
     runner = CliRunner()
     return lambda *args: runner.invoke(app, [str(a) for a in args])
 

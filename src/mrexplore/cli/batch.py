@@ -1,4 +1,4 @@
-"""The ``batch`` and ``report`` commands, added to the main command group by :func:`register`.
+"""``mrexplore batch``: a factorial experiment in parallel processes or on Dask.
 
 Thin commands: parse the options, call one library function, print. Input errors are one line on
 stderr and exit code 2; an interrupted batch says how to resume and exits with 130.
@@ -12,20 +12,13 @@ from typing import TYPE_CHECKING
 
 import click
 
+from mrexplore.cli.common import fail
 from mrexplore.errors import InputError
 
 if TYPE_CHECKING:
     from rich.progress import TaskID
 
-__all__ = ["register"]
-
-EXIT_INPUT = 2
 EXIT_INTERRUPTED = 130
-
-
-def _fail(message: str) -> SystemExit:
-    click.echo(f"error: {message}", err=True)
-    return SystemExit(EXIT_INPUT)
 
 
 def _plan(config: Path | None, worlds: str | None, starts: str | None, strategies: str | None,
@@ -114,34 +107,10 @@ def batch(out: Path, worlds: str | None, starts: str | None, strategies: str | N
             summary = run_batch(plan, out, workers=workers or os.cpu_count() or 1,
                                 scheduler=scheduler, progress=bar, retry_failed=retry_failed)
     except InputError as exc:
-        raise _fail(str(exc)) from None
+        raise fail(str(exc)) from None
     except KeyboardInterrupt:
         click.echo(f"interrupted after {bar.done} of {bar.total} runs; finished runs are kept in "
                    f"{out}; run the same command again to resume", err=True)
         raise SystemExit(EXIT_INTERRUPTED) from None
     click.echo(f"{summary.total} runs ({summary.skipped} already done, {summary.ran} run now, "
                f"{summary.failed} failed) -> {summary.results}")
-
-
-@click.command("report")
-@click.argument("batch_dir", type=click.Path(path_type=Path))
-@click.option("--baseline", help="Strategy the others are compared with "
-              "[default: rrt if present, else the first].")
-@click.option("--out", type=click.Path(path_type=Path),
-              help="Report folder [default: BATCH_DIR/report].")
-def report(batch_dir: Path, baseline: str | None, out: Path | None) -> None:
-    """Tables (thesis Table 1 and 2, statistics), stats.txt/overlaps.txt and figures of a batch."""
-    from mrexplore.analysis.report import write_report
-
-    try:
-        files = write_report(batch_dir, out, baseline)
-    except InputError as exc:
-        raise _fail(str(exc)) from None
-    click.echo(f"{files.runs} runs ({files.incomplete} incomplete), baseline {files.baseline}: "
-               f"{files.report} and {len(files.figures)} figures")
-
-
-def register(app: click.Group) -> None:
-    """Add the ``batch`` and ``report`` commands to ``app``."""
-    app.add_command(batch)
-    app.add_command(report)
