@@ -48,7 +48,7 @@ def one_run(args: tuple[str, str, int, float]) -> dict:
     metrics = dict(result.metrics)
     trace = result.trace
     metrics["seed_threshold_time_s"] = next(
-        (t for t, r in zip(trace.time, trace.seed_ratio, strict=True) if r >= threshold), None)
+        (t for t, r in zip(trace.time, trace.thesis_ratio, strict=True) if r >= threshold), None)
     return metrics
 
 
@@ -98,7 +98,7 @@ def main() -> None:
         reasons = ", ".join(sorted({m["stop_reason"] for m in ours}))
         seed_times = [m["seed_threshold_time_s"] for m in ours
                       if m["seed_threshold_time_s"] is not None]
-        ratio = statistics.median(m["seed_explored_ratio"] for m in ours)
+        ratio = statistics.median(m["thesis_explored_ratio"] for m in ours)
         reached = (f"{statistics.median(seed_times):.1f} (n={len(seed_times)})" if seed_times
                    else f"never (median final ratio {ratio:.3f} < {limits[world]:g})")
         s_ratio = (f"{statistics.median(seed_times) / log_t:.2f}" if seed_times else "-")

@@ -154,11 +154,18 @@ def test_rigid_transform_and_its_inverse_round_trip_up_to_one_cell(x, y, yaw, se
     assert (back[1:-1, 1:-1] == OCCUPIED).all()
 
 
-def test_merger_tables_are_reused_across_merges():
+def test_merger_tables_are_built_once_and_reused_across_merges(monkeypatch):
+    from mrexplore.robot import merge
+
+    calls = []
+    real = merge.lookup_indices
+    monkeypatch.setattr(merge, "lookup_indices", lambda *a: calls.append(a) or real(*a))
     transforms = [IDENTITY, Pose(0.3, 0.1, 0.4)]
     merger = Merger(BIG, [SRC, SRC], transforms)
+    assert len(calls) == 2  # one table per input map, at construction
     rng = np.random.default_rng(5)
     for _ in range(3):
         maps = [random_map(rng, SRC.shape) for _ in range(2)]
         np.testing.assert_array_equal(merger.merge(maps),
-                                      merge_maps(maps, [SRC, SRC], transforms, BIG))
+                                      merge_by_loops(maps, [SRC, SRC], transforms, BIG))
+    assert len(calls) == 2  # no table rebuilt by a merge

@@ -186,12 +186,17 @@ def test_ray_on_a_grid_with_nothing_blocked_is_inf():
     assert clear.dtype == np.float32 and np.isfinite(clear).all() and clear.min() >= 50
 
 
-def test_caster_and_one_off_function_agree():
+def test_one_caster_reused_from_many_poses_matches_the_reference():
+    """The caster's distance field is built once and reused; every later cast, from other poses
+    and with other ranges, must still agree with the slow twin (not with itself)."""
     rng, blocked, spec = random_scene(42, (30, 30), 0.1, 0.1)
-    sx, sy = random_sensor(rng, blocked, spec)
-    angles = rng.uniform(-math.pi, math.pi, 100)
-    np.testing.assert_array_equal(RayCaster(blocked, spec).cast(sx, sy, angles, 3.0),
-                                  cast_rays(blocked, spec, sx, sy, angles, 3.0))
+    caster = RayCaster(blocked, spec)
+    for max_range in (0.7, 3.0, 50.0):
+        for _ in range(5):
+            sx, sy = random_sensor(rng, blocked, spec)
+            angles = rng.uniform(-math.pi, math.pi, 40)
+            assert_ranges_agree(caster.cast(sx, sy, angles, max_range), blocked, spec, sx, sy,
+                                angles, max_range)
 
 
 def test_beam_angles_span_the_field_of_view_evenly():
