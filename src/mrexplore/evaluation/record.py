@@ -49,6 +49,8 @@ class Evidence:
         explorable_cells: what a perfect explorer could map (see :mod:`metrics`).
         thesis_total_m2: Free_Area + Occupied_Area of the world (the thesis' env_stats rule).
         wall_time_s: wall-clock duration of the run [s].
+        goals_in_walls: strategy goals whose cell is not free in the truth (inside a wall).
+        goals_unreachable: goals navigation aborted because no plan reached them.
     """
 
     trace: Trace
@@ -61,6 +63,8 @@ class Evidence:
     explorable_cells: int
     thesis_total_m2: float
     wall_time_s: float
+    goals_in_walls: int = 0
+    goals_unreachable: int = 0
 
     # derived once, used by several metrics
     @property
@@ -109,6 +113,9 @@ class Metric:
         label, short: for report tables and figure axes.
         summary: shown in the CLI summary; table1: compared in Table 1; in_report: in the
             markdown summary of a report.
+        bounds: the range the value can physically take, ``(low, high)``, ``None`` for no
+            bound: ``(0, None)`` for times, distances, areas, their ratios and counts (every
+            metric so far), ``(0, 1)`` for shares. The report clips t-intervals to it.
     """
 
     key: str
@@ -122,6 +129,7 @@ class Metric:
     summary: bool = False
     table1: bool = False
     in_report: bool = False
+    bounds: tuple[float | None, float | None] = (0.0, None)
 
     def columns(self, value: Any) -> dict[str, Any]:
         """The flat ``results.csv`` columns of ``value``."""
@@ -151,7 +159,7 @@ METRICS: tuple[Metric, ...] = (
            shape="per_threshold"),
     Metric("completeness", "", "explorable cells known with the right state / explorable cells",
            lambda e: e.trace.completeness[-1] if e.trace.completeness else 0.0,
-           summary=True, in_report=True),
+           summary=True, in_report=True, bounds=(0.0, 1.0)),
     Metric("explored_area_m2", "m2", "known cells of the merged map x res^2",
            lambda e: e.area_m2, summary=True),
     Metric("thesis_explored_ratio", "", "known merged area / (Free_Area + Occupied_Area) of the "
@@ -186,11 +194,17 @@ METRICS: tuple[Metric, ...] = (
     Metric("map_overlap", "", "share of known cells known by two or more robots with the same "
            "value, per robot map and merged (thesis Appendix C)",
            lambda e: map_overlap(list(e.robot_maps), e.merged), shape="per_map",
-           label="Map overlap, merged map", short="overlap (merged)", summary=True),
+           label="Map overlap, merged map", short="overlap (merged)", summary=True,
+           bounds=(0.0, 1.0)),
     Metric("map_accuracy", "", "known merged cells whose state matches the truth / known cells",
-           lambda e: map_accuracy(e.merged, e.truth), summary=True, in_report=True),
+           lambda e: map_accuracy(e.merged, e.truth), summary=True, in_report=True,
+           bounds=(0.0, 1.0)),
     Metric("explorable_cells", "", "free truth cells 8-connected to a start, plus the occupied "
            "cells next to them", lambda e: e.explorable_cells),
+    Metric("goals_in_walls", "", "strategy goals sent into a wall (their cell is not free in the "
+           "truth); navigation aborts them", lambda e: e.goals_in_walls, summary=True),
+    Metric("goals_unreachable", "", "goals navigation aborted because no plan on the robot's "
+           "map reached them", lambda e: e.goals_unreachable, summary=True),
     Metric("sim_time_s", "s", "simulated time at the end of the run", lambda e: e.end_time,
            summary=True),
     Metric("wall_time_s", "s", "wall-clock time of the run (not a result: machine dependent)",

@@ -69,6 +69,7 @@ class Navigator:
         self.escape_until = -math.inf  # back off until then (after a bump)
         self._escaping = False
         self.plans = 0  # plans made so far (a count for tests and diagnostics)
+        self.unreachable = 0  # goals aborted because no plan reached them
 
     # -- goals -------------------------------------------------------------------------------
     def send_goal(self, goal: Point, pose: Pose, t: float) -> None:
@@ -186,6 +187,7 @@ class Navigator:
             avoid = replan_around or t < self.avoid_until
             if not self._plan(pose, teammates if avoid else []):
                 self.status = GoalStatus.ABORTED
+                self.unreachable += 1
                 return STOP
             self.status = GoalStatus.ACTIVE
         self._escaping = t < self.escape_until

@@ -135,6 +135,8 @@ class Simulation:
         self.map_stamp = 0
         self.trace = Trace(n_robots=n)
         self.stop_rule = StopRule(sim)
+        self.truth_data = truth.data
+        self.goals_in_walls = 0
 
     # -- the team as the observation model sees it (TeamView) --------------------------------
     def published_maps(self) -> list[np.ndarray]:
@@ -235,6 +237,8 @@ class Simulation:
                 robot.nav.cancel()
                 continue
             point = self._check_goal(name, int(index), goal)
+            if point != robot.nav.goal and self.truth_data[self.spec.cell_of(*point)] != FREE:
+                self.goals_in_walls += 1  # still sent: navigation aborts it, as move_base would
             robot.nav.send_goal(point, robot.pose, t)
 
     def _check_goal(self, name: str, index: int, goal) -> Point:
@@ -315,6 +319,8 @@ class Simulation:
             robot_maps=tuple(robot_maps), truth=self.world.truth.data,
             resolution=self.spec.resolution, explorable_cells=self.explorable.count,
             thesis_total_m2=self.thesis_total_m2,
+            goals_in_walls=self.goals_in_walls,
+            goals_unreachable=sum(r.nav.unreachable for r in self.robots),
             wall_time_s=time.perf_counter() - self.wall_start)
         identity = {"world": self.world.name, "start": sc.start, "strategy": sc.strategy,
                     "robots": sc.robots, "seed": sc.seed, "run_name": sc.name()}
