@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import click
 
-from mrexplore.cli import batch, info, report, run
+from mrexplore.cli import batch, generate, info, report, run
 
 
 @click.group(help="mrexplore: multi-robot exploration test-simulator.")
@@ -20,7 +20,7 @@ def app() -> None:
 
 
 for command in (run.run, info.worlds, info.world_stats, info.strategies, batch.batch,
-                report.report):
+                report.report, generate.generate):
     app.add_command(command)
 
 
