@@ -9,6 +9,8 @@ import click
 from mrexplore.cli.common import fail
 from mrexplore.errors import InputError
 
+SHOWN_LEFT_OUT = 5  # a half-run batch can miss hundreds of runs: the report lists them all
+
 
 @click.command("report")
 @click.argument("batch_dir", type=click.Path(path_type=Path))
@@ -24,5 +26,14 @@ def report(batch_dir: Path, baseline: str | None, out: Path | None) -> None:
         files = write_report(batch_dir, out, baseline)
     except InputError as exc:
         raise fail(str(exc)) from None
-    click.echo(f"{files.runs} runs ({files.incomplete} incomplete), baseline {files.baseline}: "
-               f"{files.report} and {len(files.figures)} figures")
+    click.echo(f"{files.runs} runs ({files.incomplete} incomplete, {files.corrupt} corrupt, "
+               f"{files.missing} missing), baseline {files.baseline}: {files.report} and "
+               f"{len(files.figures)} figures")
+    for run in files.left_out[:SHOWN_LEFT_OUT]:
+        click.echo(f"  left out: {run.folder} ({run.reason}: {run.detail})")
+    if len(files.left_out) > SHOWN_LEFT_OUT:
+        click.echo(f"  ... and {len(files.left_out) - SHOWN_LEFT_OUT} more (report.md, "
+                   "'Runs left out')")
+    if files.damaged:
+        click.echo(f"  note: {len(files.damaged)} reported runs have an unusable metrics.json now; "
+                   "their results.csv rows are used (report.md, 'Runs left out')")
