@@ -12,7 +12,8 @@ from pathlib import Path
 
 import pytest
 
-pytest.importorskip("distributed", reason="dask.distributed is not installed (mrexplore[dask])")
+pytest.importorskip("distributed", reason="dask.distributed is not installed: "
+                    "pip install 'mrexplore[dask]' to run these tests")
 
 from mrexplore import strategies  # noqa: E402
 from mrexplore.experiments import ExperimentPlan, run_batch  # noqa: E402
@@ -134,3 +135,49 @@ def test_real_runs_on_a_dask_cluster(cluster, tmp_path):
     assert [r["seed"] for r in rows] == [1, 2]
     assert all(r["sim_time_s"] > 0 and r["r2_dist_m"] is not None for r in rows)
     assert (tmp_path / "runs/n2/warehouse_near_nearest_1/trace.csv").is_file()
+
+
+PLUGIN = '''
+import dataclasses
+
+from mrexplore.params import param
+from mrexplore.strategies import StrategySpec, make_strategy, register
+
+
+@dataclasses.dataclass(frozen=True)
+class P:
+    rate_hz: float = param(1.0, "decisions per simulated second [Hz]", gt=0.0)
+
+
+class Shipped:
+    def __init__(self, params):
+        self.rate_hz = params.rate_hz
+        self.inner = make_strategy("nearest")
+
+    def reset(self, team, rng):
+        self.inner.reset(team, rng)
+
+    def decide(self, obs):
+        return self.inner.decide(obs)
+
+
+register(StrategySpec("shipped", "nearest, from a plugin file the workers cannot read", P, Shipped))
+'''
+
+
+def test_plugin_strategies_reach_workers_that_cannot_read_the_file(cluster, tmp_path, monkeypatch):
+    """The plugin's text goes with every task: the file is gone before the workers run."""
+    monkeypatch.setattr(strategies, "REGISTRY", dict(strategies.REGISTRY))
+    plugin = tmp_path / "plugin_src" / "shipped.py"
+    plugin.parent.mkdir()
+    plugin.write_text(PLUGIN)
+    plan = ExperimentPlan(worlds=("warehouse",), starts=("near",), strategies=("shipped",),
+                          robots=(2,), runs=2, seed=1, settings={"sim.max_time": 4},
+                          plugins=(str(plugin),))
+    plugin.unlink()  # like a worker on another machine: no such file there
+    plugin.parent.rmdir()
+    summary = run_batch(plan, tmp_path / "out", scheduler=cluster)
+    errors = [p.read_text() for p in (tmp_path / "out/runs").rglob("error.txt")]
+    assert (summary.ran, summary.failed) == (2, 0), errors
+    rows = read_results_csv(tmp_path / "out/results.csv")
+    assert [(r["strategy"], r["stop_reason"]) for r in rows] == [("shipped", "time_limit")] * 2

@@ -125,7 +125,7 @@ def test_apply_settings_sends_bare_and_strategy_keys_to_strategy_params():
 
 def test_apply_settings_refuses_an_unknown_key_with_a_suggestion():
     with pytest.raises(ParameterError, match=r"'nav\.goal_tolernce' \(did you mean "
-                                             r"'goal_tolerance'\?\)"):
+                                             r"'nav\.goal_tolerance'\?\)"):
         apply_settings(Scenario(), {"nav.goal_tolernce": "0.3"})
 
 
@@ -143,7 +143,7 @@ def test_apply_settings_refuses_non_numeric_values_naming_the_key():
         apply_settings(Scenario(), {"robots": "three"})
     with pytest.raises(ParameterError, match=r"^seed: "):
         apply_settings(Scenario(), {"seed": "1.5"})
-    with pytest.raises(ParameterError, match="at least 1 robot"):
+    with pytest.raises(ParameterError, match=r"^robots = 0 is out of range: must be an integer >= 1$"):
         apply_settings(Scenario(), {"robots": "0"})
 
 
@@ -217,7 +217,7 @@ def test_load_scenario(tmp_path):
         load_scenario(broken)
     typo = tmp_path / "typo.yaml"
     typo.write_text("nav:\n  goal_tolerence: 0.25\n")
-    with pytest.raises(ParameterError, match="did you mean 'goal_tolerance'"):
+    with pytest.raises(ParameterError, match="did you mean 'nav.goal_tolerance'"):
         load_scenario(typo)
 
 
@@ -234,7 +234,285 @@ def test_scenario_name_follows_the_seed_pattern():
 def test_config_defaults_are_the_seed_set_up():
     # DESIGN.md "Fidelity defaults"
     robot, lidar, nav = RobotConfig(), LidarConfig(), NavConfig()
-    assert (robot.radius, robot.v_max, robot.w_max, robot.acc_lin) == (0.18, 0.3, 0.9, 0.05)
+    assert (robot.radius, robot.v_max, robot.w_max) == (0.18, 0.3, 0.9)
+    # the seed's acc_lim_x is the planner's sampling window; the body (Gazebo's kobuki) does not bind
+    local = Scenario().local
+    assert (local.acc_lim_x, local.sim_time, local.vx_samples, local.controller_frequency) == (
+        0.05, 1.7, 20, 5.0)
+    assert robot.acc_lin * Scenario().sim.dt > robot.v_max and nav.controller == "rollout"
+    assert (nav.planner_patience, nav.controller_patience, nav.planner_frequency) == (1.0, 1.0, 0.0)
+    assert (nav.oscillation_timeout, nav.oscillation_distance) == (30.0, 0.5)
     assert (lidar.beams, lidar.fov_deg, lidar.range_max) == (720, 180.0, 60.0)
     assert math.isclose(nav.inflation_radius, 0.55) and nav.goal_tolerance == 0.5
     assert Scenario().mapping.used_range == 50.0 and Scenario().sim.dt == 0.1
+
+
+# -- ranges ---------------------------------------------------------------------------------------
+
+# Fields without a declared range, and why: a name checked against its registry when the run is
+# built (the sensor protocol is an extension point), and a polygon (not a scalar).
+UNRANGED = {"sim.sensor": "checked by mrexplore.sim.sensors.make_sensor",
+            "local.footprint": "a polygon, not a number"}
+
+
+@dataclasses.dataclass(frozen=True)
+class Bounded:
+    beams: int = param(720, "number of beams", ge=1)
+    rate: float = param(1.0, "a rate [Hz]", gt=0.0)
+    share: float = param(0.5, "a share", gt=0.0, le=1.0)
+    mode: str = param("own", "a mode", choices=("own", "merged"))
+    free: float = param(2.0, "no range")
+
+
+def test_range_text_and_membership():
+    from mrexplore.params import Range
+
+    assert Range(gt=0.0, le=1.0).text() == "in (0, 1]"
+    assert Range(ge=0, lt=8).text() == "in [0, 8)"
+    assert Range(ge=1).text() == ">= 1" and Range(le=0.0).text() == "<= 0"
+    assert Range(choices=(100, -1)).text() == "one of 100, -1"
+    share = Range(gt=0.0, le=1.0)
+    assert share.contains(1.0) and share.contains(1e-9)
+    assert not share.contains(0.0) and not share.contains(1.0 + 1e-12)
+    assert not Range(gt=0.0).contains(math.inf) and not Range(ge=0.0).contains(math.nan)
+    assert Range(choices=(1, 0)).contains(1) and not Range(choices=(1, 0)).contains(True)
+    with pytest.raises(ValueError, match="one lower bound"):
+        Range(gt=0.0, ge=0.0)
+    with pytest.raises(ValueError, match="bounds or choices"):
+        Range(ge=0.0, choices=(1,))
+
+
+@pytest.mark.parametrize(("key", "value", "message"), [
+    ("beams", "-5", "bounded.beams = -5 is out of range: must be an integer >= 1"),
+    ("beams", 0, "bounded.beams = 0 is out of range: must be an integer >= 1"),
+    ("rate", "0", "bounded.rate = 0.0 is out of range: must be a number > 0"),
+    ("rate", "inf", "bounded.rate = inf is out of range: must be a number > 0"),
+    ("share", 1.5, "bounded.share = 1.5 is out of range: must be a number in (0, 1]"),
+    ("share", "-0.1", "bounded.share = -0.1 is out of range: must be a number in (0, 1]"),
+    ("mode", "both", "bounded.mode = 'both' is out of range: must be one of 'own', 'merged'"),
+])
+def test_replace_checked_refuses_values_out_of_range_in_one_line(key, value, message):
+    with pytest.raises(ParameterError) as caught:
+        replace_checked(Bounded(), {key: value}, "bounded")
+    assert str(caught.value) == message
+
+
+def test_replace_checked_accepts_the_bounds_themselves_and_unbounded_fields():
+    edge = replace_checked(Bounded(), {"beams": 1, "share": 1, "free": -1e9, "mode": "merged"})
+    assert (edge.beams, edge.share, edge.free, edge.mode) == (1, 1.0, -1e9, "merged")
+
+
+def test_the_range_is_checked_before_the_dataclass_own_check():
+    # RRTParams.__post_init__ has its own message; the declared range must speak first
+    from mrexplore.strategies.rrt.strategy import RRTParams
+
+    with pytest.raises(ParameterError, match=r"^rrt\.rate = 0\.0 is out of range: must be a "
+                                             r"number > 0$"):
+        replace_checked(RRTParams(), {"rate": "0"}, "rrt")
+
+
+def _param_classes():
+    from mrexplore.strategies import all_specs
+
+    classes = [(name, cls) for name, cls in SECTIONS.items()]
+    seen = set()
+    for name, spec in sorted(all_specs().items()):
+        if spec.params_cls not in seen:
+            seen.add(spec.params_cls)
+            classes.append((name, spec.params_cls))
+    return classes
+
+
+@pytest.mark.parametrize(("where", "cls"), _param_classes(), ids=[n for n, _ in _param_classes()])
+def test_every_parameter_has_a_range(where, cls):
+    from typing import get_type_hints
+
+    from mrexplore.params import field_range
+
+    hints = get_type_hints(cls)
+    missing = [f"{where}.{f.name}" for f in dataclasses.fields(cls)
+               if hints[f.name] is not bool and field_range(cls, f.name) is None
+               and f"{where}.{f.name}" not in UNRANGED]
+    assert not missing, f"give these a range in their param(...): {missing}"
+
+
+def test_every_default_and_preset_lies_in_its_range():
+    from mrexplore.params import check_ranges
+    from mrexplore.strategies import all_specs, strategy_params
+
+    Scenario().check()  # top-level keys, every section, the rules between keys
+    for name in all_specs():
+        check_ranges(strategy_params(name), name)  # the defaults with the preset applied
+
+
+def test_top_level_ranges_seed_and_robots():
+    with pytest.raises(ParameterError, match=r"^seed = -1 is out of range: must be an integer >= 0$"):
+        apply_settings(Scenario(), {"seed": "-1"})
+    assert apply_settings(Scenario(), {"seed": 0}).seed == 0
+    with pytest.raises(ParameterError, match=r"^robots = -2 is out of range"):
+        apply_settings(Scenario(), {"robots": -2})
+
+
+@pytest.mark.parametrize(("settings", "message"), [
+    ({"lidar.range_min": 5.0, "lidar.range_max": 4.0},
+     "lidar.range_min = 5.0 and lidar.range_max = 4.0: need lidar.range_min < lidar.range_max"),
+    ({"lidar.range_min": 3.0, "mapping.used_range": 2.0},
+     "mapping.used_range = 2.0 and lidar.range_min = 3.0: need mapping.used_range > lidar.range_min"),
+    ({"robot.v_min": 0.5}, "robot.v_min = 0.5 and robot.v_max = 0.3: need robot.v_min <= robot.v_max"),
+    ({"robot.w_min_in_place": 2.0}, "robot.w_min_in_place = 2.0 and robot.w_max = 0.9"),
+    ({"lidar.offset_x": -0.3}, "lidar.offset_x = -0.3 and robot.radius = 0.18: need |lidar.offset_x|"),
+    ({"local.min_vel_x": 0.4}, "local.min_vel_x = 0.4 and local.max_vel_x = 0.3"),
+])
+def test_scenario_check_refuses_keys_that_contradict_each_other(settings, message):
+    scenario = apply_settings(Scenario(), settings)  # each value alone is in its range
+    with pytest.raises(ParameterError) as caught:
+        scenario.check()
+    assert str(caught.value).startswith(message) and "\n" not in str(caught.value)
+
+
+def test_scenario_check_also_catches_scenarios_built_in_python():
+    bad = dataclasses.replace(Scenario(), seed=-3)
+    with pytest.raises(ParameterError, match=r"^seed = -3 is out of range"):
+        bad.check()
+    with pytest.raises(ParameterError, match=r"^lidar\.beams = 0 is out of range"):
+        dataclasses.replace(Scenario(), lidar=LidarConfig(beams=0)).check()
+
+
+def test_split_unit_takes_the_first_bracket():
+    from mrexplore.params import split_unit
+
+    assert split_unit("max forward speed [m/s] (max_vel_x)") == ("m/s", "max forward speed (max_vel_x)")
+    assert split_unit("[cells] walk: steps") == ("cells", "walk: steps")
+    assert split_unit("number of beams") == ("", "number of beams")
+    assert split_unit("a radius [m], then more") == ("m", "a radius, then more")
+
+
+# -- "did you mean" over every section --------------------------------------------------------------
+
+
+@pytest.mark.parametrize(("settings", "suggestion"), [
+    ({"lidar.goal_tolerance": 1}, "nav.goal_tolerance"),     # right name, wrong section
+    ({"nav.goal_tolernce": 1}, "nav.goal_tolerance"),        # a typo in the right section
+    ({"sim.beams": 90}, "lidar.beams"),
+    ({"robot.stop_at": 0.9}, "sim.stop_at"),
+])
+def test_unknown_section_keys_suggest_the_full_key_from_any_section(settings, suggestion):
+    with pytest.raises(ParameterError, match=rf"\(did you mean '{suggestion}'\?\)$"):
+        apply_settings(Scenario(strategy="nearest"), settings)
+
+
+def test_bare_keys_of_no_strategy_suggest_a_section_key():
+    from mrexplore.experiments.settings import check_scenario
+
+    scenario = apply_settings(Scenario(strategy="nearest"), {"goal_tolerance": "0.3"})
+    with pytest.raises(ParameterError, match=r"^unknown parameter 'nearest\.goal_tolerance' "
+                                             r"\(did you mean 'nav\.goal_tolerance'\?\)$"):
+        check_scenario(scenario)
+    typo = apply_settings(Scenario(strategy="cfe"), {"c_wieght": "2"})
+    with pytest.raises(ParameterError, match=r"did you mean 'cfe\.c_weight'"):
+        check_scenario(typo)
+    ok = apply_settings(Scenario(strategy="cfe"), {"c_weight": "2"})
+    assert check_scenario(ok) is ok
+
+
+def test_suggest_key_prefers_the_section_given_and_is_empty_when_nothing_is_close():
+    from mrexplore.experiments.settings import suggest_key
+
+    assert suggest_key("inflation_radius", prefer="local") == " (did you mean 'local.inflation_radius'?)"
+    assert suggest_key("inflation_radius", prefer="nav") == " (did you mean 'nav.inflation_radius'?)"
+    assert suggest_key("zzzzqqq") == ""
+    assert suggest_key("c_weight", strategy="cfe") == " (did you mean 'cfe.c_weight'?)"
+
+
+def test_a_key_of_another_strategy_is_refused():
+    with pytest.raises(ParameterError, match=r"^'rrt\.rate' is a parameter of strategy 'rrt', but "
+                                             r"the run uses strategy 'nearest'$"):
+        apply_settings(Scenario(strategy="nearest"), {"rrt.rate": 5})
+    # cfe-thesis is cfe with a preset: cfe's keys reach it
+    thesis = apply_settings(Scenario(strategy="cfe-thesis"), {"cfe.c_weight": 2})
+    assert thesis.strategy_overrides() == {"c_weight": 2}
+    # the strategy named in the same settings counts
+    assert apply_settings(Scenario(), {"strategy": "rrt", "rrt.rate": 5}).strategy == "rrt"
+
+
+# -- start poses set the team size ------------------------------------------------------------------
+
+
+def test_explicit_start_poses_set_the_team_size_unless_robots_is_given():
+    assert apply_settings(Scenario(), {"start": "0,0,0;1,0,0"}).robots == 2
+    assert apply_settings(Scenario(), {"start": "0,0;1,0;2,0;3,0"}).robots == 4
+    assert apply_settings(Scenario(), {"start": "0,0,0;1,0,0", "robots": 3}).robots == 3
+    assert apply_settings(Scenario(robots=5), {"start": "far"}).robots == 5
+    assert apply_settings(Scenario(robots=5), {"seed": 2}).robots == 5
+    assert scenario_from_dict({"start": "0,0,0;-1,0,0;1,0,0;2,0,0"}).robots == 4
+    with pytest.raises(InputError, match="start poses: item 2"):
+        apply_settings(Scenario(), {"start": "0,0,0;x,0,0"})
+
+
+# -- plugins in scenario files ----------------------------------------------------------------------
+
+PLUGIN = '''
+import dataclasses
+from mrexplore.params import param
+from mrexplore.strategies import StrategySpec, make_strategy, register
+
+
+@dataclasses.dataclass(frozen=True)
+class P:
+    rate_hz: float = param(1.0, "decisions per simulated second [Hz]", gt=0.0)
+    reach: int = param(NUMBER, "a parameter only this strategy has", ge=0)
+
+
+register(StrategySpec("NAME", "nearest under another name", P,
+                      lambda params: make_strategy("nearest")))
+'''
+
+
+def write_plugin(folder, name: str, number: int = 1):
+    path = folder / f"{name.replace('-', '_')}.py"
+    path.write_text(PLUGIN.replace("NAME", name).replace("NUMBER", str(number)))
+    return path
+
+
+def test_scenario_file_plugins_are_relative_to_the_file(tmp_path, monkeypatch):
+    from mrexplore import strategies
+    from mrexplore.experiments.settings import check_scenario
+
+    monkeypatch.setattr(strategies, "REGISTRY", dict(strategies.REGISTRY))
+    (tmp_path / "lib").mkdir()
+    write_plugin(tmp_path / "lib", "plug-scenario", 7)
+    config = tmp_path / "run.yaml"
+    config.write_text("plugins: [lib/plug_scenario.py]\nstrategy: plug-scenario\n"
+                      "strategy_params: {reach: 3}\n")
+    monkeypatch.chdir(tmp_path / "lib")  # not the folder the path is relative to
+    scenario = check_scenario(load_scenario(config))
+    assert scenario.strategy == "plug-scenario" and scenario.strategy_overrides() == {"reach": 3}
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("plugins: [nowhere.py]\n")
+    with pytest.raises(ParameterError, match="strategy plugin not found"):
+        load_scenario(bad)
+    worse = tmp_path / "worse.yaml"
+    worse.write_text("plugins: 3\n")
+    with pytest.raises(ParameterError, match="'plugins' must be a list of Python files"):
+        load_scenario(worse)
+
+
+def test_a_plugin_loads_once_from_its_file_or_from_its_text(tmp_path, monkeypatch):
+    from mrexplore import strategies
+
+    monkeypatch.setattr(strategies, "REGISTRY", dict(strategies.REGISTRY))
+    path = write_plugin(tmp_path, "plug-text", 4)
+    assert strategies.load_plugin(path) == ("plug-text",)
+    assert strategies.load_plugin(str(path)) == ("plug-text",)  # cached: not imported again
+    name, text = strategies.plugin_source(path)
+    assert name == "plug_text.py" and text == path.read_text()
+    # a worker without the file: the same text is recognised and not imported twice
+    assert strategies.load_plugin_source(name, text) == ("plug-text",)
+    # another text is written to a private temporary file and imported from there
+    other = PLUGIN.replace("NAME", "plug-text-2").replace("NUMBER", "5")
+    monkeypatch.setattr(strategies.tempfile, "gettempdir", lambda: str(tmp_path / "tmp"))
+    assert strategies.load_plugin_source("two.py", other) == ("plug-text-2",)
+    assert strategies.strategy_params("plug-text-2").reach == 5
+    copies = list((tmp_path / "tmp").rglob("two.py"))
+    assert len(copies) == 1 and copies[0].read_text() == other
+    assert strategies.load_plugin_source("two.py", other) == ("plug-text-2",)

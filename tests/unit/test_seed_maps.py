@@ -17,7 +17,8 @@ SEED_MAPS = Path(__file__).resolve().parents[2].parent / "shared" / "reference" 
 @pytest.fixture(scope="module")
 def seed_maps() -> Path:
     if not SEED_MAPS.is_dir():
-        pytest.skip("../shared/reference not found: the seed maps are needed for this comparison")
+        pytest.skip(f"the thesis' seed maps are not on this machine: this comparison needs the folder "
+                    f"{SEED_MAPS}")
     return SEED_MAPS
 
 

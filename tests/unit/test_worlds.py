@@ -150,6 +150,10 @@ BAD_YAML = {
     "negative resolution": ({"resolution": -0.1}, "'resolution' must be > 0"),
     "no origin": ({"origin": None}, "'origin' must be [x, y, yaw]"),
     "short origin": ({"origin": "[1.0]"}, "'origin' must be [x, y, yaw]"),
+    # map_server requires all three numbers: a 2-number origin is refused, not padded with yaw 0
+    "two-number origin": ({"origin": "[1.0, 2.0]"}, "'origin' must be [x, y, yaw] (3 numbers"),
+    "four-number origin": ({"origin": "[1.0, 2.0, 0.0, 0.0]"}, "'origin' must be [x, y, yaw]"),
+    "scalar origin": ({"origin": "5"}, "'origin' must be [x, y, yaw]"),
     "text origin": ({"origin": "[a, 0, 0]"}, "'origin' must be a number"),
     "rotated origin": ({"origin": "[0, 0, 0.5]"}, "origin yaw 0.5 is not supported"),
     "no image": ({"image": None}, "no 'image'"),
@@ -201,9 +205,33 @@ def test_truncated_pgm(tmp_path):
         read_map_yaml(write_yaml(tmp_path / "m.yaml"))
 
 
-def test_unreadable_image(tmp_path):
-    (tmp_path / "m.pgm").write_bytes(b"this is no image at all")
-    with pytest.raises(MapError, match=r"m\.pgm.*truncated or unreadable"):
+@pytest.mark.parametrize(("content", "shown"), [
+    (b"this is no image at all", "b'this'..."),
+    (b"image: m.pgm\nresolution: 0.1\n", "b'imag'..."),  # the yaml given as the image
+    (b"P7\n2 1\n255\n\x00\x00", "b'P7\\n2'..."),  # a PAM, not a PGM
+    (b"PK\x03\x04zip", "b'PK\\x03\\x04'..."),
+    (b"", "b''"),
+])
+def test_a_file_that_is_no_image_is_named_with_its_first_bytes(tmp_path, content, shown):
+    (tmp_path / "m.pgm").write_bytes(content)
+    yaml_path = write_yaml(tmp_path / "m.yaml")
+    with pytest.raises(MapError) as caught:
+        read_map_yaml(yaml_path)
+    message = str(caught.value)
+    assert message == (f"map {str(yaml_path)!r}: image {str(tmp_path / 'm.pgm')!r} is not a "
+                       f"PGM/PNG image (starts with {shown})")
+
+
+def test_a_pgm_with_a_broken_header_is_unreadable_on_one_line(tmp_path):
+    (tmp_path / "m.pgm").write_bytes(b"P5\nnot numbers\n")
+    with pytest.raises(MapError, match=r"m\.pgm.*truncated or unreadable") as caught:
+        read_map_yaml(write_yaml(tmp_path / "m.yaml"))
+    assert "\n" not in str(caught.value)
+
+
+def test_an_image_path_that_is_a_folder(tmp_path):
+    (tmp_path / "m.pgm").mkdir()
+    with pytest.raises(MapError, match=r"m\.pgm' is a folder, not an image"):
         read_map_yaml(write_yaml(tmp_path / "m.yaml"))
 
 

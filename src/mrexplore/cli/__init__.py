@@ -3,8 +3,8 @@
 Built on click (the library Typer is built on) rather than Typer itself: Typer 0.2x imports
 pydantic to convert every option, which costs a tenth of a second at each start, and a run of
 the default world takes under two seconds. ``rich`` is imported only when a bar or a table is shown.
-Commands live in ``run`` (run), ``info`` (worlds, world-stats, strategies), ``batch`` (batch) and
-``report`` (report).
+Commands live in ``run`` (run), ``info`` (worlds, world-stats, strategies, params, check),
+``batch`` (batch) and ``report`` (report).
 """
 
 from __future__ import annotations
@@ -19,8 +19,8 @@ def app() -> None:
     """The command group."""
 
 
-for command in (run.run, info.worlds, info.world_stats, info.strategies, batch.batch,
-                report.report, generate.generate):
+for command in (run.run, info.worlds, info.world_stats, info.strategies, info.params, info.check,
+                batch.batch, report.report, generate.generate):
     app.add_command(command)
 
 

@@ -18,6 +18,7 @@ Experiment YAML (every key optional; unknown keys are refused)::
       cfe.c_weight: 3        # a strategy's section reaches only that strategy's runs
     strategy_settings:       # any settings, for one strategy's runs only
       rrt: {nav.goal_tolerance: 0.5}
+    plugins: [mine.py]       # strategy files, relative to this file; workers get their text
 """
 
 from __future__ import annotations
@@ -31,16 +32,22 @@ import yaml
 
 from mrexplore.config import SECTIONS, TOP_KEYS, Scenario
 from mrexplore.errors import InputError
-from mrexplore.experiments.settings import apply_settings, flatten
+from mrexplore.experiments.settings import (
+    PLUGINS_KEY,
+    apply_settings,
+    check_scenario,
+    flatten,
+    plugin_paths,
+)
 from mrexplore.params import ParameterError, did_you_mean
-from mrexplore.strategies import known_names, strategy_params
-from mrexplore.world import BUILTIN_WORLDS
+from mrexplore.strategies import known_names, load_plugin, load_plugin_source, plugin_source
+from mrexplore.world import BUILTIN_WORLDS, load_world
 
 __all__ = ["ExperimentPlan", "GridPoint", "RunSpec", "load_plan", "plan_from_dict"]
 
 RUNS_DIR = "runs"
 PLAN_KEYS = ("name", "worlds", "starts", "strategies", "robots", "runs", "seed", "settings",
-             "strategy_settings")
+             "strategy_settings", PLUGINS_KEY)
 
 
 def _builtin_worlds() -> tuple[str, ...]:
@@ -65,13 +72,24 @@ class GridPoint(NamedTuple):
 
 @dataclasses.dataclass(frozen=True)
 class RunSpec:
-    """One run of a plan: grid point, 1-based run index, its seed, folder and scenario."""
+    """One run of a plan: grid point, 1-based run index, its seed, folder and scenario.
+
+    ``plugins`` holds ``(file name, text)`` of every strategy plugin file of the plan: a worker
+    that does not share this machine's file system loads them from the text
+    (:meth:`load_plugins`, called by :func:`~mrexplore.experiments.runner.execute_task`).
+    """
 
     point: GridPoint
     run: int
     seed: int
     folder: str  # relative to the batch folder, with "/" separators
     scenario: Scenario
+    plugins: tuple[tuple[str, str], ...] = ()
+
+    def load_plugins(self) -> None:
+        """Register the plan's plugin strategies in this process (each text once)."""
+        for file_name, text in self.plugins:
+            load_plugin_source(file_name, text)
 
     def grid(self) -> dict[str, Any]:
         return {**self.point._asdict(), "run": self.run, "seed": self.seed, "folder": self.folder}
@@ -90,6 +108,8 @@ class ExperimentPlan:
         strategy_settings: ``{strategy: settings}`` applied to that strategy's runs after
             ``settings``; bare keys are the strategy's parameters.
         name: a label for reports.
+        plugins: strategy plugin files (absolute paths), loaded when the plan is made; their
+            text goes with every run to the workers.
     """
 
     worlds: tuple[str, ...] = ("blocks", "maze", "office", "warehouse")
@@ -101,8 +121,11 @@ class ExperimentPlan:
     settings: dict[str, Any] = dataclasses.field(default_factory=dict)
     strategy_settings: dict[str, dict[str, Any]] = dataclasses.field(default_factory=dict)
     name: str = ""
+    plugins: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
+        for path in self.plugins:  # first: settings and strategies may name their strategies
+            load_plugin(path)
         for axis in ("worlds", "starts", "strategies", "robots"):
             values = getattr(self, axis)
             if not values:
@@ -160,38 +183,49 @@ class ExperimentPlan:
     def expand(self) -> list[RunSpec]:
         """Every run, sorted by grid point (axes in the plan's order) and run."""
         specs = []
+        sources = tuple(plugin_source(path) for path in self.plugins)
         for point in self.points():
             for run in range(1, self.runs + 1):
                 scenario = self.scenario(point, run)
                 folder = f"{RUNS_DIR}/n{point.robots}/{scenario.run_name}"
-                specs.append(RunSpec(point, run, self.seed_of(run), folder, scenario))
+                specs.append(RunSpec(point, run, self.seed_of(run), folder, scenario, sources))
         return specs
 
     def validate(self) -> None:
-        """Check worlds, strategies and every setting before any run starts.
+        """Check worlds, map files, strategies and every setting before any run starts.
 
         Raises:
-            InputError: an unknown world, strategy or parameter (with a "did you mean").
+            InputError: an unknown world, strategy or parameter (with a "did you mean"), a map
+            file that is no readable map, a value out of its range.
         """
         builtin = _builtin_worlds()
         for world in self.worlds:
             if world not in builtin and not Path(world).is_file():
                 hint = did_you_mean(world, builtin) or f" (built-in: {', '.join(builtin)})"
                 raise InputError(f"unknown world '{world}'{hint}")
+            if world not in builtin:
+                load_world(world)  # a broken map file fails here, not in every run
         unused = set(self.strategy_settings) - set(self.strategies)
         if unused:
             raise ParameterError(f"strategy_settings for {sorted(unused)}, which the experiment "
                                  f"does not run (strategies: {', '.join(self.strategies)})")
         for strategy in self.strategies:
             point = GridPoint(self.worlds[0], self.starts[0], strategy, self.robots[0])
-            strategy_params(strategy, self.scenario(point, 1).strategy_overrides())
+            check_scenario(self.scenario(point, 1))  # ranges, rules between keys, strategy keys
 
     def to_dict(self) -> dict[str, Any]:
         """The plan as an experiment-YAML mapping (the inverse of :func:`plan_from_dict`)."""
         return {"name": self.name, "worlds": list(self.worlds), "starts": list(self.starts),
                 "strategies": list(self.strategies), "robots": list(self.robots),
                 "runs": self.runs, "seed": self.seed, "settings": dict(self.settings),
-                "strategy_settings": {k: dict(v) for k, v in self.strategy_settings.items()}}
+                "strategy_settings": {k: dict(v) for k, v in self.strategy_settings.items()},
+                **({PLUGINS_KEY: list(self.plugins)} if self.plugins else {})}
+
+    def with_plugins(self, paths) -> ExperimentPlan:
+        """A copy that also loads the strategy files ``paths`` (relative to the current folder)."""
+        if not paths:
+            return self
+        return self.replace(plugins=[*self.plugins, *(str(Path(p).resolve()) for p in paths)])
 
     def replace(self, **changes: Any) -> ExperimentPlan:
         """A copy with ``changes`` (``None`` values are ignored), normalised like the YAML."""
@@ -229,11 +263,12 @@ def _mapping(value: Any, key: str) -> dict[str, Any]:
     return flatten(value)
 
 
-def plan_from_dict(data: dict[str, Any]) -> ExperimentPlan:
+def plan_from_dict(data: dict[str, Any], folder: str | Path | None = None) -> ExperimentPlan:
     """An :class:`ExperimentPlan` from an experiment-YAML mapping; unknown keys are refused.
 
     ``worlds: all`` means every built-in world; axes may be lists or comma-separated strings,
-    ``robots`` an integer or a list; ``settings`` may be nested (``sim: {max_time: 60}``).
+    ``robots`` an integer or a list; ``settings`` may be nested (``sim: {max_time: 60}``);
+    relative ``plugins`` paths are taken from ``folder`` (the YAML file's; default: the current one).
     """
     if not isinstance(data, dict):
         raise ParameterError("an experiment file must hold a mapping of keys to values")
@@ -264,6 +299,9 @@ def plan_from_dict(data: dict[str, Any]) -> ExperimentPlan:
                                        for k, v in raw.items()}
     if data.get("name") is not None:
         fields["name"] = str(data["name"])
+    if data.get(PLUGINS_KEY) is not None:
+        found = plugin_paths(data[PLUGINS_KEY], "experiment", Path(folder or "."))
+        fields["plugins"] = tuple(dict.fromkeys(str(p) for p in found))
     return ExperimentPlan(**fields)
 
 
@@ -275,8 +313,9 @@ def load_plan(path: str | Path) -> ExperimentPlan:
     except FileNotFoundError:
         raise ParameterError(f"experiment file not found: {path}") from None
     except yaml.YAMLError as exc:
-        raise ParameterError(f"experiment file {path} is not valid YAML: {exc}") from None
+        raise ParameterError(f"experiment file {path} is not valid YAML: "
+                             f"{' '.join(str(exc).split())}") from None
     try:
-        return plan_from_dict(data or {})
+        return plan_from_dict(data or {}, path.parent)
     except ParameterError as exc:
         raise ParameterError(f"{path}: {exc}") from None

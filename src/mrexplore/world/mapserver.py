@@ -42,9 +42,11 @@ def _map_meta(meta: dict, where: str) -> tuple[str, float, float, float, bool, f
     if res <= 0:
         raise MapError(f"{where}: 'resolution' must be > 0, not {res:g}")
     origin = meta.get("origin")
-    if not isinstance(origin, list) or len(origin) not in (2, 3):
-        raise MapError(f"{where}: 'origin' must be [x, y, yaw], not {origin!r}")
-    ox, oy, yaw = (_meta_number({"origin": v}, "origin", where) for v in [*origin, 0.0][:3])
+    # map_server reads exactly three numbers (yaml-cpp throws on a shorter list): so do we
+    if not isinstance(origin, list) or len(origin) != 3:
+        raise MapError(f"{where}: 'origin' must be [x, y, yaw] (3 numbers, as map_server "
+                       f"requires), not {origin!r}")
+    ox, oy, yaw = (_meta_number({"origin": v}, "origin", where) for v in origin)
     if yaw != 0.0:
         raise MapError(f"{where}: origin yaw {yaw:g} is not supported (only unrotated maps)")
     negate = meta.get("negate", 0)
@@ -62,9 +64,36 @@ def _map_meta(meta: dict, where: str) -> tuple[str, float, float, float, bool, f
     return image.strip(), res, ox, oy, bool(negate), occupied, free
 
 
+# The first bytes of the image files map_server users hand it: PNM (P1-P6, PGM is P2 / P5), PNG,
+# and the other formats SDL_image and Pillow both read (BMP, GIF, JPEG, TIFF).
+_IMAGE_MAGIC = (b"P1", b"P2", b"P3", b"P4", b"P5", b"P6", b"\x89PNG", b"BM", b"GIF8",
+                b"\xff\xd8\xff", b"II*\x00", b"MM\x00*")
+
+
+def _head(path: Path, where: str, name: str) -> bytes:
+    """The first bytes of the image file (MapError if it cannot be opened)."""
+    try:
+        with open(path, "rb") as file:
+            return file.read(8)
+    except FileNotFoundError:
+        raise MapError(f"{where}: {name} not found") from None
+    except IsADirectoryError:
+        raise MapError(f"{where}: {name} is a folder, not an image") from None
+    except OSError as exc:
+        raise MapError(f"{where}: {name} cannot be read ({exc.strerror or exc})") from None
+
+
+def _not_an_image(head: bytes, where: str, name: str) -> MapError:
+    shown = repr(head[:4]) + ("..." if len(head) > 4 else "")
+    return MapError(f"{where}: {name} is not a PGM/PNG image (starts with {shown})")
+
+
 def _read_grey(path: Path, where: str) -> np.ndarray:
     """Grey levels ``(H, W)`` 0..255 of an 8-bit image, row 0 at the top (colour: band mean)."""
     name = f"image {str(path)!r}"
+    head = _head(path, where, name)
+    if not head.startswith(_IMAGE_MAGIC):  # text, a YAML, an archive: say how it starts
+        raise _not_an_image(head, where, name)
     try:
         with Image.open(path) as img:
             img.load()
@@ -77,8 +106,11 @@ def _read_grey(path: Path, where: str) -> np.ndarray:
             pixels, bands = np.asarray(usable, dtype=np.float64), usable.getbands()
     except FileNotFoundError:
         raise MapError(f"{where}: {name} not found") from None
-    except (UnidentifiedImageError, OSError, SyntaxError, ValueError) as exc:
-        raise MapError(f"{where}: {name} is truncated or unreadable ({exc})") from None
+    except UnidentifiedImageError:  # an image's first bytes, but no format Pillow knows follows
+        raise _not_an_image(head, where, name) from None
+    except (OSError, SyntaxError, ValueError) as exc:
+        raise MapError(f"{where}: {name} is truncated or unreadable "
+                       f"({' '.join(str(exc).split())})") from None
     if mode.startswith(("I", "F")):
         raise MapError(f"{where}: {name} has {mode} pixels (only 8-bit images)")
     if pixels.ndim == 3:  # map_server averages the colour channels and ignores alpha (trinary)

@@ -71,42 +71,43 @@ class CFEParams:
     ``2d_frontier_exploration.yaml`` and the code's constants (preset ``cfe``)."""
 
     frontier_thres: float = param(4.0, "Sobel magnitude at or above which an unknown cell is a "
-                                       "frontier (yaml: frontier_threshold)")
+                                       "frontier (yaml: frontier_threshold)", ge=0.0)
     upper_thres: float = param(8.0, "Sobel magnitude above which a cell is next to an obstacle "
-                                    "(code: UPPERTHRESHOLD)")
+                                    "(code: UPPERTHRESHOLD)", ge=0.0)
     cluster_rad: int = param(5, "[cells] detector clustering window: the neighbours of cell v are "
-                                "the frontier cells in [v-r, v+r-1] on both axes (thesis 0.5 m)")
-    cluster_size: int = param(5, "a detector cluster is kept only with more than this many cells")
+                                "the frontier cells in [v-r, v+r-1] on both axes (thesis 0.5 m)", ge=1)
+    cluster_size: int = param(5, "a detector cluster is kept only with more than this many cells", ge=0)
     unknown_cell_thres: int = param(5, "a cell counts as unknown (centroid push, allocator check) "
-                                       "with more than this many of 8 neighbours unknown")
-    walk_steps: int = param(3, "[cells] filter gradient walk: steps forward, then back")
+                                       "with more than this many of 8 neighbours unknown", ge=0, le=8)
+    walk_steps: int = param(3, "[cells] filter gradient walk: steps forward, then back", ge=1)
     unknown_thres: int = param(2, "filter: a non-frontier centroid is kept only with more than "
-                                  "this many of 8 neighbours unknown in every robot map")
-    cluster_rad_m: float = param(3.0, "[m] filter: centroids closer than this are merged")
+                                  "this many of 8 neighbours unknown in every robot map", ge=0, le=8)
+    cluster_rad_m: float = param(3.0, "[m] filter: centroids closer than this are merged", gt=0.0)
     cluster_grad: float = param(0.5, "[rad] filter: ... if their gradient angles differ by at "
-                                     "most this")
+                                     "most this", ge=0.0, le=math.pi)
     info_rad: float = param(7.5, "[m] discount radius, 'analogous to laser range' "
-                                 "(yaml: search_radius)")
-    obs_mult: float = param(7.0, "path cost per cell through unknown or occupied cells")
-    oob_mult: float = param(2.0, "path cost per cell outside the map")
+                                 "(yaml: search_radius)", gt=0.0)
+    obs_mult: float = param(7.0, "path cost per cell through unknown or occupied cells", ge=0.0)
+    oob_mult: float = param(2.0, "path cost per cell outside the map", ge=0.0)
     cost_path: str = param("straight", "path of the cost: 'straight' (the original's navfn on an "
                            "empty costmap) or 'planned' (cheapest path over the merged map, "
-                           "walls impassable, as thesis 4.3 and Fig. 9 describe)")
-    c_weight: float = param(3.0, "utility weight of the cost")
-    d_weight: float = param(1.5, "utility weight of the discount")
-    i_weight: float = param(0.4, "utility weight of the information gain")
-    goal_horizon: int = param(4, "[iterations] keep a goal this long before re-selecting")
-    distrate: int = param(5, "[iterations] window of the stuck check")
-    stuck_dist: float = param(0.1, "[m] moving less than this in a window forces re-selection")
+                           "walls impassable, as thesis 4.3 and Fig. 9 describe)",
+                           choices=("straight", "planned"))
+    c_weight: float = param(3.0, "utility weight of the cost", ge=0.0)
+    d_weight: float = param(1.5, "utility weight of the discount", ge=0.0)
+    i_weight: float = param(0.4, "utility weight of the information gain", ge=0.0)
+    goal_horizon: int = param(4, "[iterations] keep a goal this long before re-selecting", ge=1)
+    distrate: int = param(5, "[iterations] window of the stuck check", ge=1)
+    stuck_dist: float = param(0.1, "[m] moving less than this in a window forces re-selection", ge=0.0)
     iter_freq: float = param(0.74, "[Hz] decision rate of every robot's exploration module: "
                              "the yaml asks for 1 Hz, the logs show 1.2-1.5 s per iteration "
-                             "(its computation); 0.74 Hz = 1.35 s, the observed period")
-    comm_radius: float = param(900.0, "[m] teammates farther than this are not seen")
+                             "(its computation); 0.74 Hz = 1.35 s, the observed period", gt=0.0)
+    comm_radius: float = param(900.0, "[m] teammates farther than this are not seen", gt=0.0)
     staggered_start: bool = param(True, "robot k (0-based) waits for k teammates' goals")
     ros_int_params: bool = param(True, "reproduce the C++ int fields: info_rad rounded (7.5 -> "
                                        "8 m), damping info_rad/4 integer-divided, diagonal "
                                        "truncated")
-    debug_plot_every: int = param(10, "with enable_debug: draw every N-th decision (0: never)")
+    debug_plot_every: int = param(10, "with enable_debug: draw every N-th decision (0: never)", ge=0)
 
 
 # Goals closer than this [m] are the same goal (re-sending it would change nothing).
