@@ -55,12 +55,12 @@ def test_run_summary_prints_the_values_of_the_json_record(tmp_path):
 @pytest.mark.parametrize(("args", "needle"), [
     (["--world", "offce"], "did you mean 'office'"),
     (["--strategy", "nerest"], "did you mean 'nearest'"),
-    (["--set", "nav.goal_tol=1"], "did you mean 'goal_tolerance'"),
+    (["--set", "nav.goal_tol=1"], "did you mean 'nav.goal_tolerance'"),
     (["--set", "nav.goal_tolerance=abc"], "not a valid float"),
     (["--set", "navv.goal_tolerance=1"], "unknown section 'navv'"),
     (["--start", "0,0,0;0,1,0;100,100,0"], "off the map"),
     (["--start", "7.45,0,0;0,1,0;0,-1,0"], "start pose 1"),
-    (["--start", "1,2"], "start poses given for a team of 3"),
+    (["--start", "1,2", "--robots", "3"], "start poses given for a team of 3"),
     (["--world", "/no/such/map.yaml"], "file not found"),
 ])
 def test_bad_input_is_one_line_without_traceback(args, needle, tmp_path):
@@ -134,3 +134,129 @@ def test_real_subprocess(tmp_path):
                          timeout=300)
     assert bad.returncode == 2
     assert "unknown world 'nowhere'" in bad.stderr and "Traceback" not in bad.stderr
+
+
+# -- a newcomer's way in: params, check, --start, plugins everywhere ---------------------------------
+
+WIDE = {"COLUMNS": "250", "MREXPLORE_PLUGINS": None}
+
+
+def _listed_keys(text: str) -> set[str]:
+    return {cells[1].strip() for line in text.splitlines()
+            if len(cells := line.split("│")) > 2 and "." in cells[1]}
+
+
+def test_params_lists_every_key_of_every_section_with_unit_and_range():
+    from mrexplore.config import SECTIONS
+    from mrexplore.params import field_names
+
+    result = runner.invoke(app, ["params"], env=WIDE)
+    assert result.exit_code == 0, result.output
+    expected = {f"{section}.{name}" for section, cls in SECTIONS.items() for name in field_names(cls)}
+    assert _listed_keys(result.stdout) == expected
+    row = next(line for line in result.stdout.splitlines() if "│ robot.v_max " in line)
+    assert [c.strip() for c in row.split("│")[1:6]] == ["robot.v_max", "0.3", "m/s",
+                                                        "a number > 0", "max forward speed (max_vel_x)"]
+    assert "│ seed " in result.stdout and "an integer >= 0" in result.stdout
+    assert "cfe.c_weight" not in result.stdout
+
+
+@pytest.mark.parametrize("args", [["params", "cfe"], ["params", "--strategy", "cfe"]])
+def test_params_of_a_strategy_adds_its_keys(args):
+    from mrexplore.params import field_names
+    from mrexplore.strategies import strategy_params
+
+    result = runner.invoke(app, args, env=WIDE)
+    assert result.exit_code == 0, result.output
+    keys = _listed_keys(result.stdout)
+    assert {f"cfe.{name}" for name in field_names(strategy_params("cfe"))} <= keys
+    assert "nav.goal_tolerance" in keys
+    row = next(line for line in result.stdout.splitlines() if "│ cfe.cost_path " in line)
+    assert "one of 'straight', 'planned'" in row
+
+
+def test_start_poses_set_the_team_size(tmp_path):
+    result = runner.invoke(app, ["run", *QUICK, "--max-time", "4", "--start", "0,0,0;-2,0,0",
+                                 "--json", "--out", str(tmp_path / "r")], env=WIDE)
+    assert result.exit_code == 0, result.output
+    metrics = json.loads(result.stdout)
+    assert metrics["robots"] == 2 and metrics["start_poses"] == [[0.0, 0.0, 0.0], [-2.0, 0.0, 0.0]]
+    assert len(metrics["distance_m"]) == 2
+
+
+CHECKED_PLUGIN = '''
+import dataclasses
+
+import numpy as np
+
+from mrexplore.params import param
+from mrexplore.strategies import StrategySpec, make_strategy, register
+
+
+@dataclasses.dataclass(frozen=True)
+class P:
+    rate_hz: float = param(1.0, "decisions per simulated second [Hz]", gt=0.0)
+
+
+class Good:
+    def __init__(self, params):
+        self.rate_hz = params.rate_hz
+        self.inner = make_strategy("nearest")
+
+    def reset(self, team, rng):
+        self.inner.reset(team, rng)
+
+    def decide(self, obs):
+        return self.inner.decide(obs)
+
+
+class GlobalRng(Good):
+    def decide(self, obs):  # numpy's global RNG: not reproducible from the run's seed
+        spec = obs.spec
+        return {0: (spec.origin_x + np.random.random() * spec.cols * spec.resolution,
+                    spec.origin_y + np.random.random() * spec.rows * spec.resolution)}
+
+
+register(StrategySpec("SUFFIX-good", "nearest, wrapped", P, Good))
+BROKEN
+'''
+
+
+@pytest.mark.slow
+def test_check_passes_a_conforming_plugin_and_names_the_broken_rule(tmp_path):
+    good = tmp_path / "good.py"
+    good.write_text(CHECKED_PLUGIN.replace("SUFFIX", "chk1").replace("BROKEN", ""))
+    result = runner.invoke(app, ["check", str(good), "--max-time", "20"], env=WIDE)
+    assert result.exit_code == 0, result.output
+    assert result.stdout.splitlines() == ["PASS chk1-good"]
+    mixed = tmp_path / "mixed.py"
+    mixed.write_text(CHECKED_PLUGIN.replace("SUFFIX", "chk2").replace(
+        "BROKEN", 'register(StrategySpec("chk2-random", "global rng", P, GlobalRng))'))
+    result = runner.invoke(app, ["check", str(mixed), "--max-time", "20"], env=WIDE)
+    assert result.exit_code == 1, result.output
+    assert result.stdout.splitlines() == [
+        "PASS chk2-good", "FAIL chk2-random: the same seed gave different goals: is a global RNG "
+        "in use?"]
+
+
+def test_batch_plugin_option_and_experiment_plugins_key(tmp_path):
+    from mrexplore.io.records import read_results_csv
+
+    (tmp_path / "lib").mkdir()
+    plugin = tmp_path / "lib" / "mine_b.py"
+    plugin.write_text(CHECKED_PLUGIN.replace("SUFFIX", "bat").replace("BROKEN", ""))
+    common = ["--worlds", "warehouse", "--strategies", "bat-good", "--runs", "1",
+              "--set", "sim.max_time=4", "--robots", "2"]
+    result = runner.invoke(app, ["batch", "--out", str(tmp_path / "b1"), "--workers", "2",
+                                 "--plugin", str(plugin), *common], env=WIDE)
+    assert result.exit_code == 0, result.output
+    rows = read_results_csv(tmp_path / "b1" / "results.csv")
+    assert [(r["strategy"], r["stop_reason"]) for r in rows] == [("bat-good", "time_limit")]
+    experiment = tmp_path / "e.yaml"
+    experiment.write_text("plugins: [lib/mine_b.py]\nworlds: [warehouse]\nstrategies: [bat-good]\n"
+                          "runs: 2\nrobots: 2\nsettings: {sim.max_time: 4}\n")
+    result = runner.invoke(app, ["batch", "--out", str(tmp_path / "b2"), "--workers", "2",
+                                 "--config", str(experiment)], env=WIDE)
+    assert result.exit_code == 0, result.output
+    rows = read_results_csv(tmp_path / "b2" / "results.csv")
+    assert [r["stop_reason"] for r in rows] == ["time_limit", "time_limit"]

@@ -136,7 +136,7 @@ def test_settings_reach_every_run_and_strategy_sections_only_their_strategy():
 
 
 @pytest.mark.parametrize(("settings", "message"), [
-    ({"sim.max_tim": 5}, "did you mean 'max_time'"),
+    ({"sim.max_tim": 5}, "did you mean 'sim.max_time'"),
     ({"simm.max_time": 5}, "did you mean 'sim'"),
     ({"level": 5}, "name its strategy"),
     ({"seed": 5}, "axes"),
@@ -351,15 +351,16 @@ def test_batch_and_report_commands(cli, tmp_path):
     result = cli("batch", "--worlds", "office,warehouse", "--strategies", "alpha,beta",
                  "--robots", "2", "--runs", "3", "--seed", "7", "--workers", "1",
                  "--set", "sim.max_time=60", "--out", tmp_path)
-    assert result.exit_code == 0, result.output
+    assert result.exit_code == 4, result.output  # one run failed
     assert "12 runs (0 already done, 12 run now, 1 failed)" in result.output
+    assert "1 of 12 runs failed" in result.output
     rows = read_results_csv(tmp_path / "results.csv")
     assert len(rows) == 12 and rows[0]["seed"] == 7
     assert load_plan(tmp_path / "experiment.yaml").settings == {"sim.max_time": "60"}
     again = cli("batch", "--worlds", "office,warehouse", "--strategies", "alpha,beta",
                 "--robots", "2", "--runs", "3", "--seed", "7", "--workers", "1",
                 "--set", "sim.max_time=60", "--out", tmp_path)
-    assert "12 already done, 0 run now" in again.output
+    assert "12 already done, 0 run now" in again.output and again.exit_code == 4
     report = cli("report", tmp_path, "--baseline", "alpha", "--out", tmp_path / "rep")
     assert report.exit_code == 0, report.output
     assert "baseline alpha" in report.output and (tmp_path / "rep/report.md").is_file()
@@ -375,7 +376,7 @@ def test_batch_reads_an_experiment_file_and_options_override_it(cli, tmp_path):
 
 
 @pytest.mark.parametrize(("args", "message"), [
-    (["--set", "sim.max_tim=3"], "did you mean 'max_time'"),
+    (["--set", "sim.max_tim=3"], "did you mean 'sim.max_time'"),
     (["--worlds", "ofice"], "did you mean 'office'"),
     (["--robots", "two"], "integer"),
     (["--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], "not both"),

@@ -1,7 +1,9 @@
 """``mrexplore batch``: a factorial experiment in parallel processes or on Dask.
 
 Thin commands: parse the options, call one library function, print. Input errors are one line on
-stderr and exit code 2; an interrupted batch says how to resume and exits with 130.
+stderr and exit code 2; a batch with failed runs exits with 4; an interrupted batch (Ctrl-C,
+SIGTERM, SIGHUP) stops its workers, writes results.csv, says how to resume and exits with 128 + the
+signal (130, 143, 129).
 """
 
 from __future__ import annotations
@@ -12,13 +14,11 @@ from typing import TYPE_CHECKING
 
 import click
 
-from mrexplore.cli.common import fail
+from mrexplore.cli.common import EXIT_RUNS_FAILED, exit_code_of, fail, signals_interrupt
 from mrexplore.errors import InputError
 
 if TYPE_CHECKING:
     from rich.progress import TaskID
-
-EXIT_INTERRUPTED = 130
 
 
 def _plan(config: Path | None, worlds: str | None, starts: str | None, strategies: str | None,
@@ -87,14 +87,17 @@ class _Bar:
 @click.option("--config", type=click.Path(path_type=Path),
               help="Experiment YAML; the options above override it.")
 @click.option("--retry-failed", is_flag=True, help="Also rerun runs recorded as errors.")
+@click.option("--plugin", type=click.Path(path_type=Path), multiple=True,
+              help="A Python file that registers a strategy (sent to every worker); repeatable.")
 def batch(out: Path, worlds: str | None, starts: str | None, strategies: str | None,
           robots: str | None, runs: int | None, seed: int | None, workers: int | None,
           scheduler: str | None, settings: tuple[str, ...], config: Path | None,
-          retry_failed: bool) -> None:
+          retry_failed: bool, plugin: tuple[Path, ...] = ()) -> None:
     """Run the factorial experiment worlds x starts x strategies x robots x runs into OUT.
 
     Finished runs are skipped, so rerunning the same command resumes an interrupted batch.
-    Writes OUT/experiment.yaml, OUT/runs/... and OUT/results.csv.
+    Writes OUT/experiment.yaml, OUT/runs/... and OUT/results.csv. Exits with 4 when any run
+    failed, 2 for bad input, 130 (143, 129) when interrupted.
     """
     from mrexplore.experiments import run_batch
 
@@ -102,15 +105,24 @@ def batch(out: Path, worlds: str | None, starts: str | None, strategies: str | N
     try:
         if workers is not None and scheduler is not None:
             raise InputError("give --workers or --scheduler, not both")
-        plan = _plan(config, worlds, starts, strategies, robots, runs, seed, list(settings))
-        with bar:
+        if workers is not None and workers < 1:
+            raise InputError(f"--workers must be at least 1, got {workers}")
+        plan = _plan(config, worlds, starts, strategies, robots, runs, seed,
+                     list(settings)).with_plugins(plugin)
+        with signals_interrupt(), bar:
             summary = run_batch(plan, out, workers=workers or os.cpu_count() or 1,
                                 scheduler=scheduler, progress=bar, retry_failed=retry_failed)
     except InputError as exc:
         raise fail(str(exc)) from None
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         click.echo(f"interrupted after {bar.done} of {bar.total} runs; finished runs are kept in "
                    f"{out}; run the same command again to resume", err=True)
-        raise SystemExit(EXIT_INTERRUPTED) from None
+        raise SystemExit(exit_code_of(exc)) from None
+    if summary.removed_temps:
+        click.echo(f"removed {summary.removed_temps} leftover temporary folder(s) in {out}", err=True)
     click.echo(f"{summary.total} runs ({summary.skipped} already done, {summary.ran} run now, "
                f"{summary.failed} failed) -> {summary.results}")
+    if summary.failed:
+        click.echo(f"error: {summary.failed} of {summary.total} runs failed; see "
+                   f"{summary.results} / the error.txt of each", err=True)
+        raise SystemExit(EXIT_RUNS_FAILED)

@@ -29,12 +29,13 @@ def generate(kind: str, size: str | None, seed: int, out: Path) -> None:
     except ValueError:
         raise fail(f"--size {size!r}: expected WIDTHxHEIGHT in metres, e.g. 60x40") from None
     try:
+        size_args = dict(zip(("a", "b"), numbers, strict=False))
         if kind == "building":
-            grid = building(*numbers, seed=seed) if numbers else building(seed=seed)
+            grid = building(size_args.get("a", 60.0), size_args.get("b", 40.0), seed)
         elif kind == "loop":
-            grid = loop(numbers[0]) if numbers else loop()
+            grid = loop(size_args.get("a", 25.0))
         else:
-            grid = corridor(*numbers) if numbers else corridor()
+            grid = corridor(size_args.get("a", 20.0), size_args.get("b", 2.0))
         if out.suffix.lower() not in (".yaml", ".yml"):
             raise InputError(f"--out {out}: give the map's .yaml file name")
         _, yaml_path = write_map(out, grid)

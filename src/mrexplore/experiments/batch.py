@@ -7,6 +7,9 @@ Each run is written by a *runner* ``runner(scenario, run_dir) -> metrics`` into 
 ``<out>/runs/n<robots>/<world>_<start>_<strategy>_<run>`` (the seed's
 ``[WORLD]_[TYPE]_[CODE]_[RUN]``), atomically. :func:`run_batch` then
 
+* refuses, before any run, a folder it cannot write, a folder with a ``results.csv`` or ``runs/``
+  but no ``experiment.yaml`` (not a batch folder), and another experiment's folder;
+* removes the temporary folders that killed writers left (:func:`remove_stale_temps`);
 * skips every run whose folder already holds a finished ``metrics.json`` (resume);
 * records a run that raises as ``stop_reason: "error"`` with its message and goes on;
 * leaves every finished run intact on KeyboardInterrupt;
@@ -30,7 +33,7 @@ from mrexplore.errors import InputError
 from mrexplore.experiments.executors import dask_cluster, processes, serial
 from mrexplore.experiments.plan import RUNS_DIR, ExperimentPlan, GridPoint, RunSpec, plan_from_dict
 from mrexplore.experiments.runner import Runner, RunTask, simulate_run
-from mrexplore.io.atomic import atomic_write_text, remove_stale_temps
+from mrexplore.io.atomic import atomic_write_text, check_output_path, remove_stale_temps
 from mrexplore.io.records import make_record, read_metrics, write_results_csv
 from mrexplore.params import ParameterError
 
@@ -44,7 +47,8 @@ RESULTS_FILE = "results.csv"
 
 @dataclasses.dataclass(frozen=True)
 class BatchSummary:
-    """What a batch did: runs in the plan, skipped as finished, run now, failed (all)."""
+    """What a batch did: runs in the plan, skipped as finished, run now, failed (all), and the
+    leftover temporary folders of killed writers it removed first."""
 
     out_dir: Path
     total: int
@@ -52,6 +56,7 @@ class BatchSummary:
     ran: int
     failed: int
     results: Path
+    removed_temps: int = 0
 
 
 def collect_records(out_dir: str | Path, specs: Iterable[RunSpec]) -> list[dict[str, Any]]:
@@ -75,8 +80,10 @@ def _differences(old: ExperimentPlan, new: ExperimentPlan) -> list[str]:
     return changed
 
 
-def _prepare(plan: ExperimentPlan, out_dir: Path) -> None:
-    """Refuse a folder made by a different experiment; record this plan in it."""
+def _prepare(plan: ExperimentPlan, out_dir: Path) -> int:
+    """Refuse a folder that cannot be written or is not this experiment's; record this plan in
+    it; remove leftovers of killed writers. Returns how many leftovers were removed."""
+    check_output_path(out_dir, "--out", into=True)
     path = out_dir / PLAN_FILE
     if path.is_file():
         try:
@@ -87,10 +94,20 @@ def _prepare(plan: ExperimentPlan, out_dir: Path) -> None:
         if changed:
             raise InputError(f"{out_dir} holds a batch with other {', '.join(changed)}; "
                              "resume it with the same values or choose another --out")
+    else:
+        # what a batch would overwrite or write into, in a folder that is no batch folder
+        taken = [name for name in (RESULTS_FILE, RUNS_DIR)
+                 if (out_dir / name).exists() or (out_dir / name).is_symlink()]
+        if taken:
+            raise InputError(f"--out {out_dir} holds {' and '.join(taken)} but no {PLAN_FILE}, so "
+                             "it is no batch folder of mrexplore; it is left untouched: choose "
+                             "another --out")
     out_dir.mkdir(parents=True, exist_ok=True)
+    removed = remove_stale_temps(out_dir)
     atomic_write_text(path, yaml.safe_dump(plan.to_dict(), sort_keys=False))
     for folder in {(out_dir / RUNS_DIR / f"n{n}") for n in plan.robots}:
-        remove_stale_temps(folder)
+        removed += remove_stale_temps(folder)
+    return removed
 
 
 def run_batch(plan: ExperimentPlan, out_dir: str | Path, *, workers: int = 1,
@@ -101,7 +118,7 @@ def run_batch(plan: ExperimentPlan, out_dir: str | Path, *, workers: int = 1,
     Args:
         plan: the experiment.
         out_dir: the batch folder (created); holds experiment.yaml, runs/, results.csv.
-        workers: local processes; 1 runs in this process.
+        workers: local processes (at least 1); 1 runs in this process.
         scheduler: a Dask scheduler address (``tcp://host:port``); overrides ``workers``. The
             workers must see ``out_dir`` at the same path (a shared file system).
         runner: ``runner(scenario, run_dir) -> metrics``, writing ``run_dir`` atomically; a
@@ -110,14 +127,16 @@ def run_batch(plan: ExperimentPlan, out_dir: str | Path, *, workers: int = 1,
         retry_failed: also rerun runs recorded as errors.
 
     Raises:
-        InputError: a bad plan or folder, before any run. KeyboardInterrupt is passed on after
-        ``results.csv`` is written from the runs that finished.
+        InputError: a bad plan, worker count or folder, before any run. KeyboardInterrupt is
+        passed on after ``results.csv`` is written from the runs that finished.
     """
     out_dir = Path(out_dir)
     runner = runner or simulate_run
+    if workers < 1:
+        raise InputError(f"--workers must be at least 1, got {workers}")
     plan.validate()
     specs = plan.expand()
-    _prepare(plan, out_dir)
+    removed = _prepare(plan, out_dir)
     pending, failed = [], 0
     for spec in specs:
         metrics = read_metrics(out_dir / spec.folder)
@@ -146,4 +165,4 @@ def run_batch(plan: ExperimentPlan, out_dir: str | Path, *, workers: int = 1,
         outcomes.close()  # stops the workers now if we leave early
         results = out_dir / RESULTS_FILE
         write_results_csv(collect_records(out_dir, specs), results)
-    return BatchSummary(out_dir, total, skipped, len(tasks), failed, results)
+    return BatchSummary(out_dir, total, skipped, len(tasks), failed, results, removed)

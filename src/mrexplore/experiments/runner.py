@@ -1,12 +1,12 @@
 """One run of a batch: the default runner, and a run that raises becoming an error record.
 
 A *runner* ``runner(scenario, run_dir) -> metrics`` writes one run into its own folder,
-atomically. :func:`execute_task` is what every executor (serial, processes, Dask) calls.
+atomically, replacing a folder already there (a retried run) atomically too. :func:`execute_task`
+is what every executor (serial, processes, Dask) calls.
 """
 
 from __future__ import annotations
 
-import shutil
 import time
 import traceback
 from collections.abc import Callable
@@ -20,7 +20,7 @@ from mrexplore.evaluation.record import error_record
 from mrexplore.experiments.plan import RunSpec
 from mrexplore.io.atomic import atomic_dir, atomic_write_json, atomic_write_text
 from mrexplore.io.records import read_metrics
-from mrexplore.io.runfolder import write_run
+from mrexplore.io.runfolder import is_run_folder, write_run
 from mrexplore.sim.loop import run as simulate
 
 __all__ = ["RunOutcome", "RunTask", "Runner", "error_metrics", "execute_task", "simulate_run"]
@@ -49,7 +49,7 @@ class RunTask(NamedTuple):
 def simulate_run(scenario: Scenario, run_dir: Path) -> dict:
     """The default runner: simulate ``scenario`` and write its outputs into ``run_dir``."""
     result = simulate(scenario)
-    write_run(result, run_dir)
+    write_run(result, run_dir, replace=True)
     return result.metrics
 
 
@@ -64,7 +64,7 @@ def error_metrics(spec: RunSpec, message: str, wall_time_s: float | None = None)
 
 def _write_error(spec: RunSpec, run_dir: Path, message: str, details: str,
                  wall_time_s: float | None) -> None:
-    with atomic_dir(run_dir, replace=True) as temp:
+    with atomic_dir(run_dir, replace=run_dir.is_dir(), mark=True) as temp:
         atomic_write_json(temp / "metrics.json", error_metrics(spec, message, wall_time_s))
         atomic_write_text(temp / "error.txt", details)
 
@@ -73,18 +73,27 @@ def _message(exc: BaseException) -> str:
     return str(exc) if isinstance(exc, InputError) else f"{type(exc).__name__}: {exc}"
 
 
+def _foreign(run_dir: Path) -> bool:
+    """A folder in the run's place that mrexplore did not write (and that is not empty)."""
+    return run_dir.is_dir() and not is_run_folder(run_dir) and any(run_dir.iterdir())
+
+
 def execute_task(task: RunTask) -> RunOutcome:
     """Run one task in this process; an exception becomes an error record, not a crash.
 
-    A folder left by an unfinished (or retried) run is removed first. KeyboardInterrupt is not
-    caught: the run's folder then stays as it was (the runner writes it atomically).
+    A folder left by an earlier (failed, retried) run is replaced atomically by the runner. A
+    folder in the run's place that mrexplore did not write is left untouched and the run is
+    failed without running. KeyboardInterrupt is not caught: the run's folder then stays as it was
+    (the runner writes it atomically).
     """
     spec = task.spec
     run_dir = Path(task.out_dir) / spec.folder
-    if run_dir.exists():
-        shutil.rmtree(run_dir)
+    if _foreign(run_dir):
+        return RunOutcome(spec.folder, "error", f"{run_dir} is not a run folder of mrexplore "
+                          "(no .mrexplore-run); it is left untouched and the run was not done")
     started = time.perf_counter()
     try:
+        spec.load_plugins()  # a worker that cannot read the plugin files gets their text here
         task.runner(spec.scenario, run_dir)
     except Exception as exc:
         message = _message(exc)
@@ -102,6 +111,8 @@ def execute_task(task: RunTask) -> RunOutcome:
 def lost(task: RunTask, exc: BaseException) -> RunOutcome:
     """A task whose worker died (a crash, a killed Dask worker): recorded by the parent."""
     message = f"worker lost: {_message(exc)}"
+    if _foreign(Path(task.out_dir) / task.spec.folder):
+        return RunOutcome(task.spec.folder, "error", message)
     _write_error(task.spec, Path(task.out_dir) / task.spec.folder, message,
                  "".join(traceback.format_exception(exc)), None)
     return RunOutcome(task.spec.folder, "error", message)
