@@ -6,13 +6,14 @@ from setuptools import Extension, setup
 
 extensions = [
     Extension(
-        "mrexplore._kernels",
-        ["src/mrexplore/_kernels.pyx"],
+        f"mrexplore.{name}",
+        [f"src/mrexplore/{name}.pyx"],
         include_dirs=[numpy.get_include()],
         define_macros=[("NPY_NO_DEPRECATED_API", "NPY_1_7_API_VERSION")],
         extra_compile_args=["-O3"],
         language="c++",
     )
+    for name in ("_kernels", "_rollout")
 ]
 
 setup(ext_modules=cythonize(extensions, language_level=3))

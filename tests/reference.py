@@ -98,10 +98,13 @@ AT_RANGE_CELLS = 1e-9
 
 
 def integrate_reference(logodds: np.ndarray, spec: GridSpec, sx: float, sy: float,
-                        angles: np.ndarray, ranges: np.ndarray, config) -> None:
+                        angles: np.ndarray, ranges: np.ndarray, config,
+                        sensor_max: float = math.inf) -> None:
     """Twin of :func:`mrexplore.robot.mapping.integrate_scan` (in place, float32 like the kernel).
 
-    Per beam, with the sensor on the grid: skipped unless ``range <= used_range``. Going along
+    Per beam, with the sensor on the grid: no return (``inf``) counts as ``sensor_max``; skipped
+    when beyond ``max_range``; beyond ``used_range`` it is cut to ``used_range`` and frees the
+    cells before the one holding its end, without a hit. Otherwise, going along
     the cells the beam crosses, in order, the *hit cell* is the first one that the beam enters at
     or after the measured range (but not the start cell), or else the one holding the end point
     ``range + hit_extension``; every cell before it gets ``-l_miss``, it gets ``+l_hit``; a beam
@@ -117,7 +120,15 @@ def integrate_reference(logodds: np.ndarray, spec: GridSpec, sx: float, sy: floa
 
     at_range = AT_RANGE_CELLS * spec.resolution
     for angle, measured in zip(angles.tolist(), ranges.tolist(), strict=True):
-        if not measured <= config.used_range:
+        if math.isinf(measured):
+            measured = sensor_max
+        if not 0.0 < measured <= config.max_range:
+            continue
+        if measured >= config.used_range:  # truncated: free cells only
+            for _, t_out, row, col in ray_cells(spec, sx, sy, angle, config.used_range):
+                if t_out > config.used_range:
+                    break
+                add(row, col, -config.l_miss)
             continue
         end = measured + config.hit_extension
         for t_in, t_out, row, col in ray_cells(spec, sx, sy, angle, end):
@@ -163,4 +174,187 @@ def frontier_reference(grid: np.ndarray) -> np.ndarray:
             for nr, nc in ((r - 1, c), (r + 1, c), (r, c - 1), (r, c + 1)):
                 if 0 <= nr < rows and 0 <= nc < cols and grid[nr, nc] == UNKNOWN:
                     out[r, c] = True
+    return out
+    return out
+
+
+# -- local planner (base_local_planner / costmap_2d), twins of mrexplore._rollout ----------------
+# Grids here are (rows, cols) uint8 costmap_2d values; ``g`` is (origin_x, origin_y, resolution).
+
+def _w2m(g: tuple[float, float, float], shape: tuple[int, int], wx: float,
+         wy: float) -> tuple[int, int] | None:
+    """Costmap2D::worldToMap: ``(mx, my)`` or None."""
+    ox, oy, res = g
+    if wx < ox or wy < oy:
+        return None
+    mx, my = int((wx - ox) / res), int((wy - oy) / res)
+    return (mx, my) if mx < shape[1] and my < shape[0] else None
+
+
+def bresenham_cells(x0: int, y0: int, x1: int, y1: int) -> list[tuple[int, int]]:
+    """Cells ``(x, y)`` of base_local_planner::LineIterator, both ends included."""
+    dx, dy = abs(x1 - x0), abs(y1 - y0)
+    sx, sy = (1 if x1 >= x0 else -1), (1 if y1 >= y0 else -1)
+    cells, x, y = [], x0, y0
+    if dx >= dy:
+        err = dx // 2
+        for _ in range(dx + 1):
+            cells.append((x, y))
+            err += dy
+            if err >= dx:
+                err -= dx
+                y += sy
+            x += sx
+    else:
+        err = dy // 2
+        for _ in range(dy + 1):
+            cells.append((x, y))
+            err += dx
+            if err >= dy:
+                err -= dy
+                x += sx
+            y += sy
+    return cells
+
+
+def footprint_cost_reference(cost: np.ndarray, g, footprint: np.ndarray, x: float, y: float,
+                             th: float) -> float:
+    """Worst outline cost of the footprint at a pose: -1 lethal, -2 unknown, -3 off the grid."""
+    if _w2m(g, cost.shape, x, y) is None:
+        return -3.0
+    c, s = math.cos(th), math.sin(th)
+    corners = [(x + (fx * c - fy * s), y + (fx * s + fy * c)) for fx, fy in footprint]
+    worst = 0.0
+    for i in range(len(corners)):
+        a = _w2m(g, cost.shape, *corners[i])
+        b = _w2m(g, cost.shape, *corners[(i + 1) % len(corners)])
+        if a is None or b is None:
+            return -3.0
+        for mx, my in bresenham_cells(a[0], a[1], b[0], b[1]):
+            value = int(cost[my, mx])
+            if value == 255:
+                return -2.0
+            if value == 254:
+                return -1.0
+            worst = max(worst, float(value))
+    return worst
+
+
+def trajectory_reference(cost, path_dist, goal_dist, g, footprint, scoring, x, y, th, vx, vth,
+                         vx_samp, vth_samp) -> tuple[float, float, float, float]:
+    """generateTrajectory: ``(cost, end_x, end_y, end_th)``, cost -1 collision, -2 impossible."""
+    acc_x, acc_th, sim_time, gran, ang_gran, pdist, gdist, occdist, impossible = scoring
+    steps = int(max(abs(vx_samp) * sim_time / gran, abs(vth_samp) / ang_gran) + 0.5) or 1
+    dt = sim_time / steps
+
+    def toward(goal: float, now: float, acc: float) -> float:
+        return min(goal, now + acc * dt) if goal >= now else max(goal, now - acc * dt)
+
+    end = (x, y, th)
+    occ = pd = gd = 0.0
+    for _ in range(steps):
+        cell = _w2m(g, cost.shape, x, y)
+        fc = footprint_cost_reference(cost, g, footprint, x, y, th)
+        if cell is None or fc < 0:
+            return -1.0, *end
+        mx, my = cell
+        occ = max(occ, fc, float(cost[my, mx]))
+        pd, gd = float(path_dist[my, mx]), float(goal_dist[my, mx])
+        if pd >= impossible or gd >= impossible:
+            return -2.0, *end
+        end = (x, y, th)
+        vx, vth = toward(vx_samp, vx, acc_x), toward(vth_samp, vth, acc_th)
+        x, y, th = x + vx * math.cos(th) * dt, y + vx * math.sin(th) * dt, th + vth * dt
+    return pdist * pd + gdist * gd + occdist * occ, *end
+
+
+def create_trajectories_reference(cost, path_dist, goal_dist, g, footprint, scoring, x, y, th, vx,
+                                  vth, min_vx, max_vx, min_vth, max_vth, n_vx, n_vth, min_in_place,
+                                  lookahead, escaping, stuck_left, stuck_right):
+    """createTrajectories' sampling: ``(xv, thv, cost)`` of the best, cost < 0 if none."""
+    dvx = (max_vx - min_vx) / (n_vx - 1) if n_vx > 1 else math.inf
+    dvth = (max_vth - min_vth) / (n_vth - 1) if n_vth > 1 else math.inf
+    best = (0.0, 0.0, -1.0)
+
+    def run(vx_samp, vth_samp):
+        return trajectory_reference(cost, path_dist, goal_dist, g, footprint, scoring, x, y, th,
+                                    vx, vth, vx_samp, vth_samp)
+
+    if not escaping:
+        for i in range(n_vx):
+            vx_samp = min_vx + 0.0
+            for _ in range(i):
+                vx_samp += dvx  # accumulated like the original, not min + i * d
+            thetas = [0.0]
+            t = min_vth
+            for _ in range(n_vth - 1):
+                thetas.append(t)
+                t += dvth
+            for vth_samp in thetas:
+                c = run(vx_samp, vth_samp)[0]
+                if c >= 0 and (c < best[2] or best[2] < 0):
+                    best = (vx_samp, vth_samp, c)
+    heading = math.inf
+    t = min_vth
+    for _ in range(n_vth):
+        limited = max(t, min_in_place) if t > 0 else min(t, -min_in_place)
+        c, ex, ey, eth = run(0.0, limited)
+        if c >= 0 and (c <= best[2] or best[2] < 0) and abs(t) > dvth:
+            cell = _w2m(g, cost.shape, ex + lookahead * math.cos(eth), ey + lookahead * math.sin(eth))
+            turn_allowed = (t < 0 and not stuck_left) or (t > 0 and not stuck_right)
+            if cell is not None and goal_dist[cell[1], cell[0]] < heading and turn_allowed:
+                best = (0.0, limited, c)
+                heading = goal_dist[cell[1], cell[0]]
+        t += dvth
+    return best
+
+
+def target_distance_reference(cost: np.ndarray, within_robot: np.ndarray,
+                              seeds: np.ndarray) -> np.ndarray:
+    """MapGrid distances: 4-connected BFS from ``seeds`` (k, 2) ``(row, col)`` through cells that
+    are not lethal / inscribed / unknown (unless under the robot); such cells get rows*cols, the
+    unreached rows*cols + 1."""
+    from collections import deque
+
+    rows, cols = cost.shape
+    out = np.full(cost.shape, float(rows * cols + 1))
+    seen = np.zeros(cost.shape, dtype=bool)
+    queue: deque[tuple[int, int]] = deque()
+    for r, c in seeds:
+        out[r, c], seen[r, c] = 0.0, True
+        queue.append((int(r), int(c)))
+    while queue:
+        r, c = queue.popleft()
+        for nr, nc in ((r, c - 1), (r, c + 1), (r - 1, c), (r + 1, c)):
+            if not (0 <= nr < rows and 0 <= nc < cols) or seen[nr, nc]:
+                continue
+            seen[nr, nc] = True
+            if not within_robot[nr, nc] and cost[nr, nc] >= 253:
+                out[nr, nc] = float(rows * cols)
+                continue
+            out[nr, nc] = out[r, c] + 1
+            queue.append((nr, nc))
+    return out
+
+
+def inflate_reference(obstacles: np.ndarray, resolution: float, inscribed: float,
+                      inflation_radius: float, scaling: float) -> np.ndarray:
+    """InflationLayer: each cell gets max(own value, cost of its distance to the nearest lethal)."""
+    lethal = np.argwhere(obstacles == 254)
+    out = obstacles.copy()
+    reach = math.ceil(inflation_radius / resolution)
+    for r in range(obstacles.shape[0]):
+        for c in range(obstacles.shape[1]):
+            if len(lethal) == 0:
+                continue
+            d = float(np.min(np.hypot(lethal[:, 0] - r, lethal[:, 1] - c)))
+            if d > reach:
+                continue
+            if d == 0:
+                value = 254
+            elif d * resolution <= inscribed:
+                value = 253
+            else:
+                value = int(252 * math.exp(-scaling * (d * resolution - inscribed)))
+            out[r, c] = max(out[r, c], value)
     return out

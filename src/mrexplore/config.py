@@ -9,85 +9,235 @@ dataclasses; ``--set section.key=value`` and scenario YAML files change them thr
 from __future__ import annotations
 
 import dataclasses
+import math
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from mrexplore.params import param
+from mrexplore.params import ParameterError, check_range, check_ranges, did_you_mean, param
+
+# costmap_common_params.yaml footprint (Kobuki octagon) [m], robot frame
+KOBUKI_FOOTPRINT = ((-0.127, -0.127), (-0.18, 0.0), (-0.127, 0.127), (0.0, 0.18), (0.127, 0.127),
+                    (0.18, 0.0), (0.127, -0.127), (0.0, -0.18))
 
 
 @dataclasses.dataclass(frozen=True)
 class RobotConfig:
     """Kobuki disc robot under move_base's limits."""
 
-    radius: float = param(0.18, "robot disc radius [m] (Kobuki collision cylinder)")
-    v_max: float = param(0.3, "max forward speed [m/s] (max_vel_x)")
-    v_min: float = param(0.05, "min forward speed when driving [m/s] (min_vel_x)")
-    w_max: float = param(0.9, "max turn rate [rad/s] (max_vel_theta)")
-    w_min_in_place: float = param(0.7, "min turn rate when turning in place [rad/s]")
-    acc_lin: float = param(0.05, "linear acceleration limit [m/s^2] (acc_lim_x)")
-    acc_ang: float = param(2.0, "angular acceleration limit [rad/s^2] (acc_lim_theta)")
+    radius: float = param(0.18, "robot disc radius [m] (Kobuki collision cylinder)", gt=0.0)
+    v_max: float = param(0.3, "max forward speed [m/s] (max_vel_x)", gt=0.0)
+    v_min: float = param(0.05, "min forward speed when driving [m/s] (min_vel_x)", ge=0.0)
+    w_max: float = param(0.9, "max turn rate [rad/s] (max_vel_theta)", gt=0.0)
+    w_min_in_place: float = param(0.7, "min turn rate when turning in place [rad/s]", ge=0.0)
+    # Gazebo's kobuki plugin sets the wheel speeds of a command at once (gazebo_ros_kobuki.cpp
+    # propagateVelocityCommands), so the body does not bind; the planner's window does (local.*)
+    acc_lin: float = param(100.0, "body linear acceleration limit [m/s^2]; 100 does not bind at dt 0.1 "
+                           "(source: kobuki_desktop gazebo_ros_kobuki_updates.cpp, SetVelocity at once)",
+                           gt=0.0)
+    acc_ang: float = param(1000.0, "body angular acceleration limit [rad/s^2]; does not bind "
+                           "(source: as acc_lin)", gt=0.0)
 
 
 @dataclasses.dataclass(frozen=True)
 class LidarConfig:
     """Hokuyo-style planar lidar of the seed's URDF."""
 
-    beams: int = param(720, "number of beams")
-    fov_deg: float = param(180.0, "field of view [deg], centred on the heading")
-    range_min: float = param(0.1, "minimum range [m]")
-    range_max: float = param(60.0, "maximum range [m]; farther returns are 'no hit'")
-    noise_sigma: float = param(0.01, "Gaussian range noise [m]")
-    offset_x: float = param(0.115, "sensor position ahead of the robot centre [m]")
+    beams: int = param(720, "number of beams", ge=1)
+    fov_deg: float = param(180.0, "field of view [deg], centred on the heading", gt=0.0, le=360.0)
+    range_min: float = param(0.1, "minimum range [m]", ge=0.0)
+    range_max: float = param(60.0, "maximum range [m]; farther returns are 'no hit'", gt=0.0)
+    noise_sigma: float = param(0.01, "Gaussian range noise [m]", ge=0.0)
+    offset_x: float = param(0.115, "sensor position ahead of the robot centre [m]", ge=-1.0, le=1.0)
 
 
 @dataclasses.dataclass(frozen=True)
 class MappingConfig:
     """Per-robot log-odds occupancy mapping on gmapping-like triggers."""
 
-    used_range: float = param(50.0, "ranges beyond this are not integrated [m] (maxUrange)")
-    linear_update: float = param(0.01, "integrate a scan after moving this far [m]")
-    angular_update: float = param(0.01, "integrate a scan after turning this much [rad]")
-    temporal_update: float = param(0.1, "at most one integrated scan per this period [s]")
-    map_update_interval: float = param(2.0, "published map refresh period [s]")
+    max_range: float = param(50.0, "readings beyond this are skipped [m] (gmapping maxRange, "
+                             "navigation.launch)", gt=0.0)
+    used_range: float = param(50.0, "readings beyond this are cut to it and only free cells [m] "
+                              "(gmapping maxUrange, navigation.launch)", gt=0.0)
+    linear_update: float = param(0.01, "integrate a scan after moving this far [m]", ge=0.0)
+    angular_update: float = param(0.01, "integrate a scan after turning this much [rad]", ge=0.0)
+    temporal_update: float = param(0.1, "at most one integrated scan per this period [s]", ge=0.0)
+    map_update_interval: float = param(2.0, "published map refresh period [s]", gt=0.0)
     hit_extension: float = param(0.02, "a cell the beam enters this far beyond its range [m] "
-                                 "takes the hit (2 x noise sigma; 0 = gmapping's rule)")
-    l_hit: float = param(1.2, "log-odds added to the cell of a beam's end point")
+                                 "takes the hit (2 x noise sigma; 0 = gmapping's rule)", ge=0.0)
+    l_hit: float = param(1.2, "log-odds added to the cell of a beam's end point", gt=0.0)
     l_miss: float = param(0.4, "log-odds removed from each cell a beam passes through "
-                          "(l_hit = 3 l_miss: occupied when hits / visits > 0.25, like gmapping)")
-    l_clamp: float = param(20.0, "log-odds are clamped to [-l_clamp, l_clamp]")
+                          "(l_hit = 3 l_miss: occupied when hits / visits > 0.25, like gmapping)", gt=0.0)
+    l_clamp: float = param(20.0, "log-odds are clamped to [-l_clamp, l_clamp]", gt=0.0)
+
+
+CONTROLLERS = ("rollout", "follower")  # nav.controller values
 
 
 @dataclasses.dataclass(frozen=True)
 class NavConfig:
-    """move_base with NavFn on the robot's own published map, and a path follower."""
+    """move_base with NavFn on the robot's own published map plus laser obstacles, and a local
+    controller: TrajectoryPlannerROS (``rollout``, section ``local``) or a path follower."""
 
-    inflation_radius: float = param(0.55, "costmap inflation radius [m]")
-    cost_scaling: float = param(10.0, "inflation cost decay rate [1/m] (cost_scaling_factor)")
-    unknown_cost: float = param(253.0, "navfn cost of an unknown cell (allow_unknown)")
-    neutral_cost: float = param(50.0, "navfn cost of a free cell far from obstacles")
-    goal_tolerance: float = param(0.5, "distance at which a goal is reached [m]")
-    lookahead: float = param(0.6, "path follower carrot distance [m]")
-    turn_in_place: float = param(0.6, "heading error above which the robot turns in place [rad]")
-    progress_timeout: float = param(30.0, "abort when the robot moved < progress_distance in this [s]")
-    progress_distance: float = param(0.5, "see progress_timeout [m] (oscillation_distance)")
-    blocked_replan: float = param(2.0, "replan around teammates after being blocked this long [s]")
-    blocked_memory: float = param(10.0, "after that, keep planning around teammates this long [s]")
-    escape_vel: float = param(-0.1, "speed of backing off after bumping into a wall [m/s]")
-    escape_time: float = param(2.0, "how long the robot backs off after a bump [s]")
+    controller: str = param("rollout", "local controller: 'rollout' (TrajectoryPlannerROS, as the seed's "
+                            "move_base ran) or 'follower' (a pure-pursuit path follower, for speed studies)",
+                            choices=CONTROLLERS)
+    planner_frequency: float = param(
+        0.0, "global replanning rate [Hz]; 0 = plan once per goal and again only when the controller "
+        "fails (source: move_base default; navigation.launch does not set it)", ge=0.0)
+    planner_patience: float = param(
+        1.0, "abort after failing to plan this long [s] (source: navigation.launch planner_patience)", ge=0.0)
+    controller_patience: float = param(
+        1.0, "abort after no valid velocity command this long [s] (source: navigation.launch "
+        "controller_patience, given twice, the last value 1 wins)", ge=0.0)
+
+    inflation_radius: float = param(0.55, "costmap inflation radius [m]", ge=0.0)
+    cost_scaling: float = param(10.0, "inflation cost decay rate [1/m] (cost_scaling_factor)", ge=0.0)
+    unknown_cost: float = param(253.0, "navfn cost of an unknown cell (allow_unknown)", gt=0.0)
+    neutral_cost: float = param(50.0, "navfn cost of a free cell far from obstacles", gt=0.0)
+    goal_tolerance: float = param(0.5, "follower: distance at which a goal is reached [m]; strategies "
+                                  "are told it (rollout: local.xy_goal_tolerance)", gt=0.0)
+    lookahead: float = param(0.6, "follower: carrot distance [m]", gt=0.0)
+    turn_in_place: float = param(0.6, "follower: heading error above which it turns in place [rad]",
+                                 gt=0.0, le=math.pi)
+    oscillation_timeout: float = param(
+        30.0, "abort when the robot moved < oscillation_distance in this [s] (recoveries off) "
+        "(source: navigation.launch oscillation_timeout, recovery_behavior_enabled false)", ge=0.0)
+    oscillation_distance: float = param(
+        0.5, "see oscillation_timeout [m] (source: navigation.launch oscillation_distance)", ge=0.0)
+    blocked_replan: float = param(2.0, "follower: replan around teammates after being blocked this long [s]",
+                                  ge=0.0)
+    blocked_memory: float = param(10.0, "follower: after that, keep planning around teammates this long [s]",
+                                  ge=0.0)
+    escape_vel: float = param(-0.1, "follower: speed of backing off after bumping into a wall [m/s]", le=0.0)
+    escape_time: float = param(2.0, "follower: how long the robot backs off after a bump [s]", ge=0.0)
+
+    def __post_init__(self) -> None:
+        if self.controller not in CONTROLLERS:
+            raise ParameterError(f"unknown controller 'nav.controller={self.controller}'"
+                                 f"{did_you_mean(self.controller, CONTROLLERS)}; "
+                                 f"known: {', '.join(CONTROLLERS)}")
+
+
+@dataclasses.dataclass(frozen=True)
+class LocalPlannerConfig:
+    """TrajectoryPlannerROS and the local costmap (``nav.controller: rollout``), under their ROS
+    names; each help text names its source (``docs/fidelity.md``, ``docs/local_planner.md``)."""
+
+    controller_frequency: float = param(
+        5.0, "rate of velocity commands [Hz] (source: navigation.launch move_base controller_frequency)",
+        gt=0.0)
+    acc_lim_x: float = param(0.05, "x acceleration limit [m/s^2] (source: base_local_planner_params.yaml)",
+                             gt=0.0)
+    acc_lim_theta: float = param(
+        2.0, "rotational acceleration limit [rad/s^2] (source: base_local_planner_params.yaml)", gt=0.0)
+    max_vel_x: float = param(0.3, "largest forward sample [m/s] (source: base_local_planner_params.yaml)",
+                             gt=0.0)
+    min_vel_x: float = param(0.05, "smallest forward sample [m/s] (source: base_local_planner_params.yaml)",
+                             ge=0.0)
+    max_vel_theta: float = param(
+        0.9, "largest rotational sample [rad/s] (source: base_local_planner_params.yaml)", gt=0.0)
+    min_vel_theta: float = param(
+        -1.0, "smallest rotational sample [rad/s] (source: BaseLocalPlanner.cfg default; not in yaml)",
+        le=0.0)
+    max_rotational_vel: float = param(
+        1.0, "bound of rotate-to-goal turns [rad/s] (source: trajectory_planner_ros.cpp initialize "
+        "default; not in yaml, not reconfigurable)", gt=0.0)
+    min_in_place_vel_theta: float = param(
+        0.7, "smallest in-place turn [rad/s] (source: base_local_planner_params.yaml)", ge=0.0)
+    escape_vel: float = param(-0.1, "backing-up speed [m/s] (source: BaseLocalPlanner.cfg default)", le=0.0)
+    holonomic_robot: bool = param(
+        False, "strafing samples; only False (source: base_local_planner_params.yaml)")
+    dwa: bool = param(
+        False, "window acc * sim_period instead of acc * sim_time (source: BaseLocalPlanner.cfg default; "
+        "initialize's default True is overridden)")
+    sim_time: float = param(1.7, "rollout horizon [s] (source: BaseLocalPlanner.cfg default)", gt=0.0)
+    sim_granularity: float = param(
+        0.025, "step between rollout points [m] (source: BaseLocalPlanner.cfg default)", gt=0.0)
+    angular_sim_granularity: float = param(
+        0.025, "rotational step between rollout points [rad] (source: BaseLocalPlanner.cfg default)", gt=0.0)
+    vx_samples: int = param(
+        20, "forward velocity samples (source: BaseLocalPlanner.cfg default; initialize's 3 is overridden)",
+        ge=1)
+    vtheta_samples: int = param(20, "rotational velocity samples (source: BaseLocalPlanner.cfg default)",
+                                ge=1)
+    path_distance_bias: float = param(
+        0.6, "weight of the distance to the path (pdist_scale) (source: BaseLocalPlanner.cfg default)",
+        ge=0.0)
+    goal_distance_bias: float = param(
+        0.8, "weight of the distance to the local goal (gdist_scale) (source: BaseLocalPlanner.cfg default)",
+        ge=0.0)
+    occdist_scale: float = param(0.01, "weight of the obstacle cost (source: BaseLocalPlanner.cfg default)",
+                                 ge=0.0)
+    meter_scoring: bool = param(
+        True, "biases times the costmap resolution (source: base_local_planner_params.yaml)")
+    heading_lookahead: float = param(
+        0.325, "look-ahead of in-place rotations [m] (source: BaseLocalPlanner.cfg default)", ge=0.0)
+    heading_scoring: bool = param(
+        False, "heading scoring; only False (source: BaseLocalPlanner.cfg default)")
+    simple_attractor: bool = param(
+        False, "simple attractor; only False (source: BaseLocalPlanner.cfg default)")
+    oscillation_reset_dist: float = param(
+        0.05, "travel that clears the oscillation flags [m] (source: BaseLocalPlanner.cfg default)", ge=0.0)
+    escape_reset_dist: float = param(
+        0.10, "travel that ends an escape [m] (source: BaseLocalPlanner.cfg default)", ge=0.0)
+    escape_reset_theta: float = param(
+        math.pi / 2, "turn that ends an escape [rad] (source: BaseLocalPlanner.cfg default)", ge=0.0)
+    xy_goal_tolerance: float = param(
+        0.5, "goal position tolerance [m] (source: base_local_planner_params.yaml)", gt=0.0)
+    yaw_goal_tolerance: float = param(
+        3.0, "goal yaw tolerance [rad] (source: base_local_planner_params.yaml)", ge=0.0)
+    latch_xy_goal_tolerance: bool = param(
+        False, "once within xy tolerance, only rotate (source: trajectory_planner_ros.cpp default)")
+    prune_plan: bool = param(True, "drop passed plan points (source: trajectory_planner_ros.cpp default)")
+    width: float = param(1.5, "local costmap width [m] (source: local_costmap_params.yaml)", gt=0.0)
+    height: float = param(1.5, "local costmap height [m] (source: local_costmap_params.yaml)", gt=0.0)
+    resolution: float = param(0.01, "local costmap cell size [m] (source: local_costmap_params.yaml)", gt=0.0)
+    update_frequency: float = param(
+        5.0, "local costmap update rate [Hz] (source: local_costmap_params.yaml)", gt=0.0)
+    obstacle_range: float = param(3.5, "marking range [m] (source: costmap_common_params.yaml)", ge=0.0)
+    raytrace_range: float = param(4.0, "clearing range [m] (source: costmap_common_params.yaml)", ge=0.0)
+    inflation_radius: float = param(0.55, "inflation radius [m] (source: costmap_common_params.yaml)", ge=0.0)
+    cost_scaling_factor: float = param(
+        10.0, "inflation decay [1/m] (source: costmap_common_params.yaml)", ge=0.0)
+    footprint_padding: float = param(
+        0.01, "footprint padding [m] (source: navigation.launch; costmap_2d default 0.01 too)", ge=0.0)
+    footprint_clearing_enabled: bool = param(
+        True, "free the obstacle layer under the footprint (source: ObstacleLayer default)")
+    footprint: tuple[tuple[float, float], ...] = dataclasses.field(
+        default=KOBUKI_FOOTPRINT,
+        metadata={"help": "robot outline [m], robot frame (source: costmap_common_params.yaml footprint)"})
+
+    def __post_init__(self) -> None:
+        for name in ("holonomic_robot", "heading_scoring", "simple_attractor"):
+            if getattr(self, name):
+                raise ParameterError(f"local.{name}=True is not implemented (the thesis runs it False)")
+        if self.vx_samples < 1 or self.vtheta_samples < 1:
+            raise ParameterError("local.vx_samples and local.vtheta_samples must be at least 1")
+        if not self.controller_frequency > 0:
+            raise ParameterError(
+                f"local.controller_frequency must be positive, got {self.controller_frequency}")
+        # a footprint read back from YAML / JSON comes as lists: keep the value hashable
+        object.__setattr__(self, "footprint", tuple((float(x), float(y)) for x, y in self.footprint))
+
+    @property
+    def sim_period(self) -> float:
+        """[s] between controller calls (TrajectoryPlannerROS::sim_period_)."""
+        return 1.0 / self.controller_frequency
 
 
 @dataclasses.dataclass(frozen=True)
 class SimConfig:
     """The loop: physics step, rates, stop rule."""
 
-    dt: float = param(0.1, "physics step [s] of simulated time")
+    dt: float = param(0.1, "physics step [s] of simulated time", gt=0.0, le=1.0)
     sensor: str = param("lidar", "sensor model of every robot (mrexplore.sim.sensors.SENSORS)")
-    merge_hz: float = param(2.0, "merged map refresh rate [Hz]")
-    eval_hz: float = param(2.0, "evaluator rate [Hz]")
-    stop_at: float = param(0.95, "completeness at which the run ends as 'explored'")
-    max_time: float = param(1800.0, "simulated time limit [s] ('time_limit')")
+    merge_hz: float = param(2.0, "merged map refresh rate [Hz]", gt=0.0)
+    eval_hz: float = param(2.0, "evaluator rate [Hz]", gt=0.0)
+    stop_at: float = param(0.95, "completeness at which the run ends as 'explored'", gt=0.0, le=1.0)
+    max_time: float = param(1800.0, "simulated time limit [s] ('time_limit')", gt=0.0)
     stall_time: float = param(120.0, "'stalled' after this long [s] without a newly known cell "
-                              "while no robot has an active goal, or 3x this long in any case")
+                              "while no robot has an active goal, or 3x this long in any case", gt=0.0)
 
 
 SECTIONS: dict[str, type] = {
@@ -95,6 +245,7 @@ SECTIONS: dict[str, type] = {
     "lidar": LidarConfig,
     "mapping": MappingConfig,
     "nav": NavConfig,
+    "local": LocalPlannerConfig,
     "sim": SimConfig,
 }
 
@@ -103,18 +254,40 @@ SECTIONS: dict[str, type] = {
 class Scenario:
     """Everything that decides one run. Same scenario + same seed = same result."""
 
-    world: str = "office"
-    start: str = "near"
-    robots: int = 3
-    strategy: str = "cfe"
-    seed: int = 1
+    world: str = param("office", "built-in world name or a map_server .yaml file")
+    start: str = param("near", "'near', 'far', or explicit poses 'x,y,yaw;x,y,yaw;...' [m, m, rad]")
+    robots: int = param(3, "team size", ge=1)
+    strategy: str = param("cfe", "strategy name (mrexplore strategies)")
+    seed: int = param(1, "random seed of the run (numpy SeedSequence: non-negative)", ge=0)
     strategy_params: tuple[tuple[str, Any], ...] = ()
     robot: RobotConfig = RobotConfig()
     lidar: LidarConfig = LidarConfig()
     mapping: MappingConfig = MappingConfig()
     nav: NavConfig = NavConfig()
+    local: LocalPlannerConfig = LocalPlannerConfig()
     sim: SimConfig = SimConfig()
-    run_name: str = ""
+    run_name: str = param("", "run folder name; empty: [WORLD]_[TYPE]_[CODE]_[RUN]")
+
+    def check(self) -> Scenario:
+        """Refuse a scenario that no run should start from; returns it unchanged.
+
+        Checks every value against its declared range (top-level keys and every section) and the
+        rules between two keys (:data:`CROSS_RULES`). Strategy parameters are checked when the
+        strategy is built (:func:`mrexplore.strategies.strategy_params`).
+
+        Raises:
+            ParameterError: one line naming the key (both keys for a rule between two), the value
+            and what it must be.
+        """
+        for name in ("robots", "seed"):
+            check_range(self, name, getattr(self, name), name)
+        for name in SECTIONS:
+            check_ranges(getattr(self, name), name)
+        for first, second, holds, rule in CROSS_RULES:
+            a, b = _value(self, first), _value(self, second)
+            if not holds(a, b):
+                raise ParameterError(f"{first} = {a!r} and {second} = {b!r}: {rule}")
+        return self
 
     def name(self) -> str:
         """``[WORLD]_[TYPE]_[CODE]_[RUN]`` like the seed (RUN is the seed), unless ``run_name``."""
@@ -143,3 +316,26 @@ class Scenario:
 
 
 TOP_KEYS = ("world", "start", "robots", "strategy", "seed", "run_name")
+
+
+def _value(scenario: Scenario, key: str) -> Any:
+    section, name = key.split(".")
+    return getattr(getattr(scenario, section), name)
+
+
+# Rules between two keys: (key, other key, holds(value, other value), the rule as the user reads it).
+CROSS_RULES: tuple[tuple[str, str, Callable[[Any, Any], bool], str], ...] = (
+    ("lidar.range_min", "lidar.range_max", lambda a, b: a < b,
+     "need lidar.range_min < lidar.range_max"),
+    # only beams between range_min and used_range mark a cell occupied
+    ("mapping.used_range", "lidar.range_min", lambda a, b: a > b,
+     "need mapping.used_range > lidar.range_min"),
+    ("robot.v_min", "robot.v_max", lambda a, b: a <= b, "need robot.v_min <= robot.v_max"),
+    ("robot.w_min_in_place", "robot.w_max", lambda a, b: a <= b,
+     "need robot.w_min_in_place <= robot.w_max"),
+    # farther out, the lidar could scan from inside a wall that the robot's disc touches
+    ("lidar.offset_x", "robot.radius", lambda a, b: abs(a) <= b,
+     "need |lidar.offset_x| <= robot.radius (the lidar sits on the robot)"),
+    ("local.min_vel_x", "local.max_vel_x", lambda a, b: a <= b,
+     "need local.min_vel_x <= local.max_vel_x"),
+)

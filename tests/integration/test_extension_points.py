@@ -80,9 +80,9 @@ def test_the_sensor_is_chosen_by_configuration(monkeypatch):
         lidar = sensors.SENSORS["lidar"](scenario, caster)
 
         class Counting:
-            def scan(self, pose, rng):
+            def scan(self, pose, rng, discs=None):
                 calls.append(pose)
-                return lidar.scan(pose, rng)
+                return lidar.scan(pose, rng, discs)
 
         return Counting()
 

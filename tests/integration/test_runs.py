@@ -28,15 +28,16 @@ ART = """
 
 
 def art_map(text: str, resolution: float = 0.5) -> OccupancyMap:
-    """``#`` wall, ``.`` free; the first text line is the northern edge."""
+    """``#`` wall, ``.`` free, ``resolution`` [m] a character; the first line is the north edge."""
     lines = [line for line in text.strip().splitlines()]
     width = max(len(line) for line in lines)
     rows = [line.ljust(width, "#") for line in lines][::-1]  # row 0 = south
     data = np.array([[OCCUPIED if ch == "#" else FREE for ch in row] for row in rows],
                     dtype=np.int8)
-    # 0.5 m art cells -> 0.1 m grid cells
-    data = np.kron(data, np.ones((5, 5), dtype=np.int8))
-    spec = GridSpec(rows=data.shape[0], cols=data.shape[1], resolution=resolution / 5,
+    # an art cell is a square of 0.1 m grid cells
+    per = round(resolution / 0.1)
+    data = np.kron(data, np.ones((per, per), dtype=np.int8))
+    spec = GridSpec(rows=data.shape[0], cols=data.shape[1], resolution=0.1,
                     origin_x=0.0, origin_y=0.0)
     return OccupancyMap(data, spec)
 
@@ -69,8 +70,10 @@ def test_same_seed_same_metrics_and_different_seed_differs():
 
 
 def test_text_art_map_end_to_end(tmp_path):
-    _, yaml_path = write_map(tmp_path / "tiny", art_map(ART))
-    scenario = Scenario(world=str(yaml_path), start="0.75,0.75,0;1.75,0.75,0", robots=2,
+    # 1 m art cells (1 m corridors); the robots start out of sight of each other: in a 1 m
+    # corridor a teammate seen once stays a wall in the merged map (occupied wins the merge)
+    _, yaml_path = write_map(tmp_path / "tiny", art_map(ART, resolution=1.0))
+    scenario = Scenario(world=str(yaml_path), start="1.5,1.5,0;11.5,3.5,1.57", robots=2,
                         strategy="nearest", sim=SimConfig(max_time=300.0))
     result = run(scenario)
     metrics = result.metrics

@@ -3,6 +3,7 @@ a robot whose moves are checked with disc_hits_cells never overlaps a wall."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -60,8 +61,11 @@ def test_limit_velocity_respects_speed_and_acceleration_limits(v, w, v_cmd, w_cm
 
 
 def test_limit_velocity_hand_worked():
-    # from rest toward full speed: one step of 0.05 m/s^2 x 0.1 s
-    assert limit_velocity(0.0, 0.0, 1.0, 5.0, ROBOT, DT) == pytest.approx((0.005, 0.2))
+    # from rest toward full speed: one step of 0.05 m/s^2 x 0.1 s (a body limit that binds)
+    slow = dataclasses.replace(ROBOT, acc_lin=0.05, acc_ang=2.0)
+    assert limit_velocity(0.0, 0.0, 1.0, 5.0, slow, DT) == pytest.approx((0.005, 0.2))
+    # the default body (Gazebo applies a command at once): the command within the limits
+    assert limit_velocity(0.0, 0.0, 1.0, 5.0, ROBOT, DT) == pytest.approx((0.3, 0.9))
     # close to the limit: clipped at v_max / w_max
     assert limit_velocity(0.298, 0.85, 1.0, 5.0, ROBOT, DT) == pytest.approx((0.3, 0.9))
     assert limit_velocity(0.1, -0.5, 0.1, -0.5, ROBOT, DT) == (0.1, -0.5)

@@ -1,5 +1,6 @@
-"""navigation: goal statuses of the Navigator (PENDING -> ACTIVE -> SUCCEEDED / ABORTED / NONE),
-driven on a small known map by a fake robot that follows the commands under the motion limits."""
+"""navigation with ``nav.controller=follower``: goal statuses of the Navigator (PENDING -> ACTIVE ->
+SUCCEEDED / ABORTED / NONE), driven on a small known map by a fake robot that follows the commands
+under the motion limits. The rollout controller's supervision: test_rollout_navigation.py."""
 
 from __future__ import annotations
 
@@ -16,7 +17,7 @@ from mrexplore.sim.kinematics import disc_hits_cells, integrate, limit_velocity
 from mrexplore.strategies.base import GoalStatus
 
 ROBOT = RobotConfig()
-NAV = NavConfig()
+NAV = NavConfig(controller="follower")  # these pin the follower; the rollout: test_rollout_navigation
 DT = 0.1
 
 
@@ -52,7 +53,7 @@ def drive(navigator: Navigator, robot: FakeRobot, t0: float, seconds: float):
     t = t0
     for k in range(int(round(seconds / DT))):
         t = t0 + k * DT
-        command = navigator.step(robot.pose, t, [], False)
+        command = navigator.step(robot.pose, t, [], False, False, robot.v, robot.w)
         if navigator.status != seen[-1]:
             seen.append(navigator.status)
         if navigator.status not in (GoalStatus.PENDING, GoalStatus.ACTIVE):
@@ -120,7 +121,7 @@ def test_a_goal_walled_off_is_aborted(room):
 
 
 def test_no_progress_for_the_timeout_aborts(room):
-    nav = dataclasses.replace(NAV, progress_timeout=5.0)
+    nav = dataclasses.replace(NAV, oscillation_timeout=5.0)
     navigator, robot = make(room, nav=nav)
     navigator.send_goal(Point(3.2, 2.3), robot.pose, 10.0)
     # the robot never moves (say, it is stuck): ACTIVE until 5 s after the goal, then ABORTED
@@ -132,7 +133,7 @@ def test_no_progress_for_the_timeout_aborts(room):
 
 
 def test_progress_resets_the_timeout(room):
-    nav = dataclasses.replace(NAV, progress_timeout=5.0)
+    nav = dataclasses.replace(NAV, oscillation_timeout=5.0)
     navigator, robot = make(room, nav=nav)
     navigator.send_goal(Point(3.2, 2.3), robot.pose, 0.0)
     navigator.step(robot.pose, 0.0, [], False)
@@ -150,7 +151,7 @@ def test_the_same_goal_resent_keeps_the_plan(room):
     goal = Point(3.2, 2.3)
     navigator.send_goal(goal, robot.pose, 0.0)
     for k in range(30):
-        robot.move(navigator.step(robot.pose, k * DT, [], False))
+        robot.move(navigator.step(robot.pose, k * DT, [], False, False, robot.v, robot.w))
     path, index = navigator.path, navigator.index
     assert navigator.status == GoalStatus.ACTIVE and navigator.plans == 1 and index > 0
     navigator.send_goal(Point(3.2, 2.3), robot.pose, 3.0)

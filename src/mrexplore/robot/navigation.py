@@ -1,56 +1,61 @@
-"""Per-robot navigation, like move_base: a global plan on the robot's own map, a path follower, and
-goal statuses that strategies read.
+"""Per-robot navigation, like the seed's move_base: a global plan (navfn-like Dijkstra) on the robot's
+own published map plus the laser obstacles of its global costmap, a local controller, move_base's
+supervision and the goal statuses an action client sees.
 
-Status life cycle: a new goal is PENDING until the next navigation step plans it; with a path it is
-ACTIVE; within ``goal_tolerance`` it is SUCCEEDED and the robot stops; with no plan, or with less than
-``progress_distance`` moved in ``progress_timeout`` (move_base's oscillation timeout, recoveries off),
-it is ABORTED and the robot stops. The plan is redone when the goal changes and when a newly
-published map blocks the remaining path. A robot held up by a teammate for ``blocked_replan``
-seconds replans with the teammates' discs marked lethal.
+Controllers (``nav.controller``): ``rollout``, TrajectoryPlannerROS on a rolling local costmap from
+the robot's own scans (:mod:`mrexplore.robot.local_planner`), as the seed ran; ``follower``, the
+earlier pure-pursuit follower (:mod:`mrexplore.robot.follower`), kept for speed studies.
+
+Supervision with ``rollout`` (move_base.cpp ``executeCycle`` / ``planThread``, recoveries off):
+a new goal is PENDING until the next navigation step, then ACTIVE. The controller runs at
+``local.controller_frequency``; between cycles the last command holds. PLANNING: a failed plan is
+retried every cycle and the goal ABORTED once ``planner_patience`` has passed since planning began.
+CONTROLLING: goal reached -> SUCCEEDED; no ``oscillation_distance`` moved in ``oscillation_timeout``
+-> ABORTED; no valid velocity command -> zero velocity and a new plan, or ABORTED once
+``controller_patience`` has passed since the last valid command. With ``planner_frequency`` 0 (the
+seed's) the plan is made once per goal and again only when the controller fails. A goal replaced by
+another or cancelled while under way ends PREEMPTED (kept in :attr:`Navigator.results`).
+
+With ``follower`` the earlier rules hold: replan when a newly published map blocks the path, replan
+around teammates after ``blocked_replan`` s held up, back off after a bump, ABORTED without a plan or
+without progress (the oscillation rule, its clock kept across goal changes).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
-from mrexplore.config import NavConfig, RobotConfig
+from mrexplore import _rollout
+from mrexplore.config import LocalPlannerConfig, NavConfig, RobotConfig
 from mrexplore.grid import OCCUPIED, GridSpec, Point, Pose
+from mrexplore.robot.follower import STOP, Command, effective_acceleration, follow, wrap
+from mrexplore.robot.local_costmap import LETHAL, LocalCostmap
+from mrexplore.robot.local_planner import TrajectoryPlanner
 from mrexplore.robot.planning import costmap, plan
 from mrexplore.robot.status import GoalStatus
 
-_TURN_GAIN = 1.5  # [1/s] heading error -> turn rate while driving
-_TIGHT_TIME = 1.0  # [s] of cell-by-cell path following after a refused move
+__all__ = ["STOP", "Command", "Navigator", "wrap"]
 
-
-@dataclass(frozen=True)
-class Command:
-    """Velocity command [m/s], [rad/s]; ``stop`` zeroes the robot's speed at once (move_base's
-    zero twist when it has no valid trajectory or has arrived)."""
-
-    v: float
-    w: float
-    stop: bool = False
-
-
-STOP = Command(0.0, 0.0, True)
-
-
-def wrap(angle: float) -> float:
-    return math.atan2(math.sin(angle), math.cos(angle))
+_TIGHT_TIME = 1.0  # [s] of cell-by-cell path following after a refused move (follower)
+_EPS = 1e-9  # [s] slack on rate comparisons of sums of dt
+UNDER_WAY = (GoalStatus.PENDING, GoalStatus.ACTIVE)
 
 
 class Navigator:
-    """One robot's navigation stack."""
+    """One robot's navigation stack (move_base with its two costmaps and a local controller)."""
 
-    def __init__(self, spec: GridSpec, robot: RobotConfig, nav: NavConfig):
+    def __init__(self, spec: GridSpec, robot: RobotConfig, nav: NavConfig,
+                 local: LocalPlannerConfig | None = None, dt: float = 0.1):
         self.spec = spec
         self.robot = robot
         self.nav = nav
+        self.local = local or LocalPlannerConfig()
+        self.dt = dt
         self.goal: Point | None = None
         self.status = GoalStatus.NONE
+        self.results: list[tuple[Point, GoalStatus]] = []  # each finished goal's final status
         self.map: np.ndarray | None = None
         self.cost: np.ndarray | None = None
         # cells whose centre lies within (radius + res / 2) of a cell centre: a wall there is lethal
@@ -58,49 +63,90 @@ class Navigator:
         dr, dc = np.mgrid[-reach:reach + 1, -reach:reach + 1]
         near = np.hypot(dr, dc) * spec.resolution < robot.radius + spec.resolution / 2.0
         self._lethal_offsets = np.stack([dr[near], dc[near]], axis=1)
+        # the global costmap's obstacle layer (laser marks and clears over the static map)
+        self.laser = np.zeros(spec.shape, dtype=np.uint8)
+        self.local_costmap = LocalCostmap(self.local)
+        self.planner = TrajectoryPlanner(self.local)
         self.path: np.ndarray | None = None  # (n, 2) points [m]
         self.path_cells: np.ndarray | None = None  # (n, 2) cells
         self.index = 0
         self.needs_plan = False
-        self.anchor: tuple[float, float, float] = (0.0, 0.0, 0.0)  # x, y, t of progress check
+        self.anchor: tuple[float, float, float] = (0.0, 0.0, 0.0)  # x, y, t of the oscillation check
+        self.planning = False  # move_base state PLANNING (else CONTROLLING) while under way
+        self.last_plan = 0.0  # [s] move_base last_valid_plan_
+        self.last_control = 0.0  # [s] move_base last_valid_control_
+        self.next_cycle = -math.inf  # [s] next controller cycle
+        self.next_replan = math.inf  # [s] next periodic replan (planner_frequency > 0)
+        self.command = STOP  # held between controller cycles
         self.blocked_since: float | None = None
-        self.avoid_until = -math.inf  # plan around teammates until then (after a hold-up)
-        self.tight_until = -math.inf  # follow the path cell by cell until then (after a bump)
-        self.escape_until = -math.inf  # back off until then (after a bump)
+        self.avoid_until = -math.inf  # plan around teammates until then (follower, after a hold-up)
+        self.tight_until = -math.inf  # follow the path cell by cell until then (follower, after a bump)
+        self.escape_until = -math.inf  # back off until then (follower, after a bump)
         self._escaping = False
         self.plans = 0  # plans made so far (a count for tests and diagnostics)
         self.unreachable = 0  # goals aborted because no plan reached them
 
+    @property
+    def rollout(self) -> bool:
+        return self.nav.controller == "rollout"
+
     # -- goals -------------------------------------------------------------------------------
     def send_goal(self, goal: Point, pose: Pose, t: float) -> None:
-        """Take a new goal; the same goal again keeps the current plan."""
-        if goal == self.goal and self.status in (GoalStatus.PENDING, GoalStatus.ACTIVE,
-                                                  GoalStatus.SUCCEEDED):
+        """Take a new goal (the one under way ends PREEMPTED); the same goal again keeps the plan."""
+        if goal == self.goal and self.status in (*UNDER_WAY, GoalStatus.SUCCEEDED):
             return
-        if self.status not in (GoalStatus.PENDING, GoalStatus.ACTIVE):
-            self.anchor = (pose.x, pose.y, t)  # a goal changed under way keeps the clock
+        under_way = self.status in UNDER_WAY
+        if under_way and self.goal is not None:
+            self.results.append((self.goal, GoalStatus.PREEMPTED))
+        if self.rollout or not under_way:
+            self.anchor = (pose.x, pose.y, t)  # move_base resets the oscillation clock per goal
         self.goal = goal
         self.status = GoalStatus.PENDING
         self.path = None
         self.needs_plan = True
 
     def cancel(self) -> None:
+        if self.status in UNDER_WAY and self.goal is not None:
+            self.results.append((self.goal, GoalStatus.PREEMPTED))
         self.goal = None
         self.status = GoalStatus.NONE
         self.path = None
         self.needs_plan = False
+        self.command = STOP
 
-    # -- maps --------------------------------------------------------------------------------
+    def _finish(self, status: GoalStatus) -> Command:
+        assert self.goal is not None
+        self.status = status
+        self.results.append((self.goal, status))
+        self.command = STOP
+        return STOP
+
+    # -- maps and scans ----------------------------------------------------------------------
     def update_map(self, published: np.ndarray) -> None:
-        """A newly published own map; replan if it makes the remaining path lethal.
-
-        The full costmap is built only when a plan is needed.
-        """
+        """A newly published own map (the global costmap's static layer). The follower replans if
+        it makes the remaining path lethal; move_base (planner_frequency 0) does not."""
         self.map = published
         self.cost = None
-        if (self.status == GoalStatus.ACTIVE and self.path_cells is not None
+        if (not self.rollout and self.status == GoalStatus.ACTIVE and self.path_cells is not None
                 and self._lethal_on(self.path_cells[self.index:])):
             self.needs_plan = True
+
+    def observe(self, pose: Pose, sensor: tuple[float, float], points: np.ndarray,
+                valid: np.ndarray) -> None:
+        """One laser scan for both costmaps' obstacle layers (marking within obstacle_range,
+        clearing along each beam within raytrace_range), as costmap_2d's ObstacleLayer.
+
+        Args:
+            pose: the robot's pose; ``sensor``: the laser's origin (x, y) [m].
+            points: float64 (n, 2) beam end points [m]; ``valid``: bool (n,), False for no return.
+        """
+        pts = np.ascontiguousarray(points[valid], dtype=np.float64)
+        if self.rollout:
+            self.local_costmap.update(pose, sensor, pts)
+        s, cfg = self.spec, self.local
+        _rollout.update_obstacles(self.laser, s.origin_x, s.origin_y, s.resolution, float(sensor[0]),
+                                  float(sensor[1]), pts, cfg.obstacle_range, cfg.raytrace_range)
+        self.cost = None
 
     def _lethal_on(self, cells: np.ndarray) -> bool:
         """True if any of ``cells`` (n, 2) lies closer than the robot radius to a mapped wall."""
@@ -112,9 +158,15 @@ class Navigator:
         return bool(np.any(inside & (values == OCCUPIED)))
 
     def _costmap(self) -> np.ndarray:
+        """The global costmap: static layer (own map) with the laser obstacle layer, inflated."""
         if self.cost is None:
             assert self.map is not None
-            self.cost = costmap(self.map, self.spec.resolution, self.robot.radius, self.nav)
+            grid = self.map
+            marked = self.laser == LETHAL
+            if marked.any():
+                grid = grid.copy()
+                grid[marked] = OCCUPIED
+            self.cost = costmap(grid, self.spec.resolution, self.robot.radius, self.nav)
         return self.cost
 
     def _plan(self, pose: Pose, teammates: list[tuple[float, float]]) -> bool:
@@ -162,38 +214,93 @@ class Navigator:
 
     # -- control -----------------------------------------------------------------------------
     def step(self, pose: Pose, t: float, teammates: list[tuple[float, float]],
-             blocked_by_robot: bool, bumped: bool = False) -> Command:
+             blocked_by_robot: bool, bumped: bool = False, v: float = 0.0, w: float = 0.0) -> Command:
         """The velocity command for this step; updates the goal status.
 
-        ``blocked_by_robot``: the last move was refused because of a teammate; ``bumped``: it was
-        refused because of a wall (the robot then follows its path cell by cell for a second).
+        Args:
+            pose: the robot's pose; ``t``: simulated time [s].
+            teammates: the other robots' positions (x, y) [m] (the follower plans around them).
+            blocked_by_robot / bumped: the last move was refused because of a teammate / a wall.
+            v, w: the robot's measured velocities [m/s], [rad/s] (odometry).
         """
+        if self.rollout:
+            return self._step_rollout(pose, t, v, w)
+        return self._step_follower(pose, t, teammates, blocked_by_robot, bumped, v)
+
+    def _step_rollout(self, pose: Pose, t: float, v: float, w: float) -> Command:
+        if self.status not in UNDER_WAY or self.goal is None:
+            return STOP
+        if self.status == GoalStatus.PENDING:  # executeCb: the goal is taken, state PLANNING
+            self.status = GoalStatus.ACTIVE
+            self.planning = True
+            self.last_plan = self.last_control = t
+            self.next_cycle = t
+        if t + _EPS < self.next_cycle:
+            return self.command
+        self.next_cycle = t + self.local.sim_period
+        self.command = self._cycle(pose, t, v, w)
+        return self.command
+
+    def _cycle(self, pose: Pose, t: float, v: float, w: float) -> Command:
+        """One move_base control cycle (executeCycle with an immediate planner thread)."""
+        nav = self.nav
+        ax, ay, _ = self.anchor
+        if math.hypot(pose.x - ax, pose.y - ay) >= nav.oscillation_distance:
+            self.anchor = (pose.x, pose.y, t)
+        if not self.planning and t >= self.next_replan - _EPS:
+            self.planning, self.last_plan = True, t
+        if self.planning:
+            if not self._plan(pose, []):
+                if t - self.last_plan > nav.planner_patience:
+                    self.unreachable += 1
+                    return self._finish(GoalStatus.ABORTED)
+                return STOP
+            assert self.path is not None
+            self.planning = False
+            self.planner.set_plan(self.path)
+            self.next_replan = t + 1.0 / nav.planner_frequency if nav.planner_frequency > 0 else math.inf
+        if self.planner.is_goal_reached():
+            return self._finish(GoalStatus.SUCCEEDED)
+        if nav.oscillation_timeout > 0 and t - self.anchor[2] > nav.oscillation_timeout:
+            return self._finish(GoalStatus.ABORTED)
+        cmd = self.planner.compute_velocity_commands(pose, v, w, self.local_costmap)
+        if cmd.ok:
+            self.last_control = t
+            return Command(cmd.v, cmd.w, False)
+        if t - self.last_control > nav.controller_patience:
+            return self._finish(GoalStatus.ABORTED)
+        self.planning, self.last_plan = True, t  # zero velocity and a new plan
+        return STOP
+
+    def _step_follower(self, pose: Pose, t: float, teammates: list[tuple[float, float]],
+                       blocked_by_robot: bool, bumped: bool, v: float) -> Command:
         if bumped or blocked_by_robot:
             self.tight_until = t + _TIGHT_TIME
         if bumped:
             # base_local_planner's escape: back off at escape_vel, unless backing off bumped too
             self.escape_until = t if self._escaping else t + self.nav.escape_time
-        if self.status not in (GoalStatus.PENDING, GoalStatus.ACTIVE) or self.goal is None:
+        if self.status not in UNDER_WAY or self.goal is None:
             return STOP
         if math.hypot(self.goal.x - pose.x, self.goal.y - pose.y) <= self.nav.goal_tolerance:
-            self.status = GoalStatus.SUCCEEDED
-            return STOP
+            return self._finish(GoalStatus.SUCCEEDED)
         if self._timed_out(pose, t):
-            self.status = GoalStatus.ABORTED
-            return STOP
+            return self._finish(GoalStatus.ABORTED)
         replan_around = self._held_up(t, blocked_by_robot)
         if self.needs_plan or replan_around:
             self.needs_plan = False
             avoid = replan_around or t < self.avoid_until
             if not self._plan(pose, teammates if avoid else []):
-                self.status = GoalStatus.ABORTED
                 self.unreachable += 1
-                return STOP
+                return self._finish(GoalStatus.ABORTED)
             self.status = GoalStatus.ACTIVE
         self._escaping = t < self.escape_until
         if self._escaping:
             return Command(self.nav.escape_vel, 0.0, False)
-        return self._follow(pose, t < self.tight_until)
+        assert self.path is not None
+        lookahead = self.spec.resolution if t < self.tight_until else self.nav.lookahead
+        command, self.index = follow(self.path, self.index, pose, self.goal, v, self.dt, self.robot,
+                                     self.nav, effective_acceleration(self.local), lookahead)
+        return command
 
     def _held_up(self, t: float, blocked_by_robot: bool) -> bool:
         if not blocked_by_robot:
@@ -209,34 +316,7 @@ class Navigator:
 
     def _timed_out(self, pose: Pose, t: float) -> bool:
         ax, ay, at = self.anchor
-        if math.hypot(pose.x - ax, pose.y - ay) >= self.nav.progress_distance:
+        if math.hypot(pose.x - ax, pose.y - ay) >= self.nav.oscillation_distance:
             self.anchor = (pose.x, pose.y, t)
             return False
-        return t - at >= self.nav.progress_timeout
-
-    def _follow(self, pose: Pose, tight: bool) -> Command:
-        assert self.path is not None
-        path = self.path
-        # 1. advance along the path to the point nearest the robot (never backwards)
-        ahead = path[self.index:self.index + 30]
-        d2 = (ahead[:, 0] - pose.x) ** 2 + (ahead[:, 1] - pose.y) ** 2
-        self.index += int(np.argmin(d2))
-        # 2. carrot: the first point at least `lookahead` away (the next cell after a bump, so
-        #    the robot does not cut the corner it just hit), else the path's end
-        rest = path[self.index:]
-        lookahead = self.spec.resolution if tight else self.nav.lookahead
-        far = np.nonzero(np.hypot(rest[:, 0] - pose.x, rest[:, 1] - pose.y) >= lookahead)[0]
-        carrot = rest[far[0]] if far.size else rest[-1]
-        error = wrap(math.atan2(carrot[1] - pose.y, carrot[0] - pose.x) - pose.yaw)
-        robot = self.robot
-        if abs(error) > self.nav.turn_in_place:
-            w = math.copysign(min(robot.w_max, max(robot.w_min_in_place, _TURN_GAIN * abs(error))),
-                              error)
-            return Command(0.0, w, True)
-        w = max(-robot.w_max, min(robot.w_max, _TURN_GAIN * error))
-        assert self.goal is not None
-        to_goal = math.hypot(self.goal.x - pose.x, self.goal.y - pose.y) - self.nav.goal_tolerance
-        brake = math.sqrt(2.0 * robot.acc_lin * max(to_goal, 0.0))
-        v = robot.v_max * (1.0 - abs(error) / self.nav.turn_in_place)
-        v = max(robot.v_min, min(v, brake + robot.v_min))
-        return Command(v, w, False)
+        return t - at >= self.nav.oscillation_timeout

@@ -10,6 +10,9 @@ class GoalStatus(str, Enum):
 
     NONE = "NONE"  # no goal was ever sent, or it was cancelled
     PENDING = "PENDING"  # received, not yet planned
-    ACTIVE = "ACTIVE"  # a path exists and the robot follows it
+    ACTIVE = "ACTIVE"  # taken by navigation: planning or following a plan
     SUCCEEDED = "SUCCEEDED"  # the robot came within the goal tolerance
-    ABORTED = "ABORTED"  # no plan, or no progress
+    ABORTED = "ABORTED"  # no plan within planner_patience, no valid command within controller_patience,
+    # or oscillation (no oscillation_distance moved in oscillation_timeout); recoveries are off
+    PREEMPTED = "PREEMPTED"  # replaced by a new goal or cancelled while PENDING / ACTIVE (the old
+    # goal's final status, kept in Navigator.results; the strategy sees the new goal's status)

@@ -11,7 +11,7 @@ import numpy as np
 
 from mrexplore.config import LidarConfig
 from mrexplore.grid import Pose
-from mrexplore.sim.raycast import RayCaster, beam_angles
+from mrexplore.sim.raycast import RayCaster, beam_angles, cast_discs
 from mrexplore.sim.scan import Scan
 
 
@@ -24,8 +24,13 @@ class Lidar:
         self.caster = caster
         self.relative_angles = beam_angles(config.beams, math.radians(config.fov_deg))
 
-    def scan(self, pose: Pose, rng: np.random.Generator) -> Scan:
-        """Scan the truth from ``pose``.
+    def scan(self, pose: Pose, rng: np.random.Generator, discs: np.ndarray | None = None) -> Scan:
+        """Scan the truth from ``pose``, seeing the teammates' discs too (as Gazebo's laser does).
+
+        Args:
+            pose: the robot's true pose.
+            rng: the robot's noise generator.
+            discs: float64 (k, 3) other robots ``(x, y, radius)`` [m], or None.
 
         Noise is added to every return; returns outside ``[range_min, range_max]`` become ``inf``.
         """
@@ -34,6 +39,8 @@ class Lidar:
         sy = pose.y + c.offset_x * math.sin(pose.yaw)
         angles = self.relative_angles + pose.yaw
         ranges = self.caster.cast(sx, sy, angles, c.range_max)
+        if discs is not None and len(discs):
+            ranges = np.minimum(ranges, cast_discs(sx, sy, angles, discs))
         if c.noise_sigma > 0.0:
             ranges = ranges + rng.normal(0.0, c.noise_sigma, size=ranges.shape)
         ranges[(ranges < c.range_min) | (ranges > c.range_max)] = np.inf

@@ -37,6 +37,7 @@ from mrexplore.robot.status import GoalStatus
 from mrexplore.sim.kinematics import disc_hits_cells, discs_overlap, integrate, limit_velocity
 from mrexplore.sim.observe import FullKnowledge, ObservationModel
 from mrexplore.sim.raycast import RayCaster
+from mrexplore.sim.scan import Scan
 from mrexplore.sim.sensors import make_sensor
 from mrexplore.sim.stop import StopRule
 from mrexplore.strategies import Strategy, TeamInfo, get_spec, make_strategy
@@ -61,6 +62,8 @@ class RobotState:
     blocked_by_robot: bool = False
     bumped: bool = False
     alive: bool = True
+    scan: Scan | None = None  # the last scan, and when it was taken
+    scan_at: float = -math.inf
 
 
 @dataclass
@@ -111,7 +114,7 @@ class Simulation:
         self.sensor = make_sensor(scenario, self.caster)
         self.robots = [
             RobotState(pose=p, belief=RobotMap.empty(spec),
-                       nav=Navigator(spec, scenario.robot, scenario.nav))
+                       nav=Navigator(spec, scenario.robot, scenario.nav, scenario.local, scenario.sim.dt))
             for p in self.starts
         ]
         n = scenario.robots
@@ -131,6 +134,8 @@ class Simulation:
                                  "sim.eval_hz")
         rate = float(getattr(self.strategy, "rate_hz", 0.0))
         self.decide_every = _every(1.0 / rate if rate > 0 else 0, sim.dt, "strategy rate_hz")
+        # both costmaps take the laser at the controller's rate (local_costmap update_frequency 5 Hz)
+        self.observe_every = _every(scenario.local.sim_period, sim.dt, "local.controller_frequency")
         self.merged = np.full(spec.shape, -1, dtype=np.int8)
         self.map_stamp = 0
         self.trace = Trace(n_robots=n)
@@ -203,9 +208,32 @@ class Simulation:
                 turned = abs(math.remainder(robot.pose.yaw - last.yaw, math.tau))
                 if moved < m.linear_update and turned < m.angular_update:
                     continue
-            scan = self.sensor.scan(robot.pose, self.noise_rngs[i])
-            robot.belief.integrate(scan.x, scan.y, scan.angles, scan.ranges, m)
+            scan = self._scan(i, t)
+            robot.belief.integrate(scan.x, scan.y, scan.angles, scan.ranges, m,
+                                   self.scenario.lidar.range_max)
             robot.scan_pose, robot.scan_time = robot.pose, t
+
+    def _scan(self, i: int, t: float) -> Scan:
+        """Robot ``i``'s scan of the truth and of its teammates' discs (Gazebo's laser sees them)."""
+        robot = self.robots[i]
+        if robot.scan is not None and robot.scan_at == t:
+            return robot.scan
+        radius = self.scenario.robot.radius
+        discs = np.array([(r.pose.x, r.pose.y, radius) for j, r in enumerate(self.robots) if j != i],
+                         dtype=np.float64).reshape(-1, 3)
+        robot.scan, robot.scan_at = self.sensor.scan(robot.pose, self.noise_rngs[i], discs), t
+        return robot.scan
+
+    def _observe(self, t: float) -> None:
+        """Each live robot's costmaps take its latest laser scan."""
+        for i, robot in enumerate(self.robots):
+            if not robot.alive:
+                continue
+            scan = self._scan(i, t)
+            valid = np.isfinite(scan.ranges)
+            r = np.where(valid, scan.ranges, 0.0)
+            points = np.stack([scan.x + r * np.cos(scan.angles), scan.y + r * np.sin(scan.angles)], axis=1)
+            robot.nav.observe(robot.pose, (scan.x, scan.y), points, valid)
 
     def _publish(self) -> None:
         for robot in self.robots:
@@ -259,7 +287,7 @@ class Simulation:
                 continue
             mates = [(r.pose.x, r.pose.y) for j, r in enumerate(self.robots) if j != i]
             robot.command = robot.nav.step(robot.pose, t, mates, robot.blocked_by_robot,
-                                           robot.bumped)
+                                           robot.bumped, robot.v, robot.w)
 
     def _evaluate(self, t: float, progress: ProgressFn | None) -> str | None:
         correct = self.explorable.correct(self.merged)
@@ -275,6 +303,12 @@ class Simulation:
         live = [r.nav.status for r in self.robots if r.alive]
         return self.stop_rule.check(t, completeness, correct, live)
 
+    def _goal_tolerance(self) -> float:
+        """What the active controller counts as reached: TrajectoryPlannerROS's
+        xy_goal_tolerance, or the follower's nav.goal_tolerance."""
+        sc = self.scenario
+        return sc.local.xy_goal_tolerance if sc.nav.controller == "rollout" else sc.nav.goal_tolerance
+
     # -- the loop ----------------------------------------------------------------------------
     def run(self, progress: ProgressFn | None = None) -> RunResult:
         """Run to a stop reason and return the result."""
@@ -283,7 +317,7 @@ class Simulation:
                         robot_radius=self.scenario.robot.radius,
                         sensor_range=min(self.scenario.mapping.used_range,
                                          self.scenario.lidar.range_max),
-                        goal_tolerance=self.scenario.nav.goal_tolerance)
+                        goal_tolerance=self._goal_tolerance())
         error = None
         reason = None
         step = 0
@@ -300,6 +334,8 @@ class Simulation:
                     self._merge()
                 if step % self.decide_every == 0:
                     self._decide(t)
+                if step % self.observe_every == 0:
+                    self._observe(t)
                 self._navigate(t)
                 if step % self.eval_every == 0:
                     reason = self._evaluate(t, progress)

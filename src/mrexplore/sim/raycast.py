@@ -65,6 +65,34 @@ def cast_rays(blocked: np.ndarray, spec: GridSpec, sx: float, sy: float, angles:
     return RayCaster(blocked, spec).cast(sx, sy, angles, max_range)
 
 
+def cast_discs(sx: float, sy: float, angles: np.ndarray, discs: np.ndarray) -> np.ndarray:
+    """Range [m] of each beam from ``(sx, sy)`` to the nearest of ``discs``, analytically.
+
+    A beam ``s + t d`` (``|d| = 1``) meets a disc of centre ``c`` and radius ``r`` where
+    ``t^2 + 2 t (d . f) + |f|^2 - r^2 = 0`` with ``f = s - c``; the range is the smaller root if it
+    is >= 0. A disc that holds the origin is not seen (a robot does not see itself).
+
+    Args:
+        sx, sy: ray origin [m].
+        angles: float64 (n,) directions [rad], world frame.
+        discs: float64 (k, 3) rows ``(x, y, radius)`` [m]; k may be 0.
+
+    Returns:
+        float64 (n,) ranges [m], ``inf`` where a beam meets no disc.
+    """
+    out = np.full(len(angles), np.inf)
+    if len(discs) == 0:
+        return out
+    dx, dy = np.cos(angles)[:, None], np.sin(angles)[:, None]  # (n, 1)
+    fx, fy = sx - discs[None, :, 0], sy - discs[None, :, 1]  # (1, k)
+    b = dx * fx + dy * fy  # (n, k): d . f
+    c = fx * fx + fy * fy - discs[None, :, 2] ** 2  # (1, k): > 0 when the origin is outside
+    disc = b * b - c
+    t = -b - np.sqrt(np.maximum(disc, 0.0))
+    hit = (disc >= 0.0) & (t >= 0.0) & (c > 0.0)
+    return np.min(np.where(hit, t, np.inf), axis=1, initial=np.inf)
+
+
 def beam_angles(n_beams: int, fov_rad: float) -> np.ndarray:
     """Beam angles [rad] relative to the heading: ``n_beams`` evenly over ``[-fov/2, +fov/2]``.
 

@@ -25,8 +25,12 @@ from mrexplore.sim.scan import Scan
 class Sensor(Protocol):
     """A range sensor on one robot."""
 
-    def scan(self, pose: Pose, rng: np.random.Generator) -> Scan:
-        """Scan the truth from the robot's true ``pose``; draw noise from ``rng`` only."""
+    def scan(self, pose: Pose, rng: np.random.Generator, discs: np.ndarray | None = None) -> Scan:
+        """Scan the truth from the robot's true ``pose``; draw noise from ``rng`` only.
+
+        ``discs``: float64 (k, 3) the other robots ``(x, y, radius)`` [m], which a sensor that sees
+        robots (as Gazebo's laser does) must see too; None for none.
+        """
 
 
 SensorFactory = Callable[[Scenario, RayCaster], Sensor]

@@ -23,12 +23,12 @@ from mrexplore.strategies.base import GoalStatus, Observation, StrategySpec, Tea
 
 @dataclasses.dataclass(frozen=True)
 class NearestParams:
-    rate_hz: float = param(1.0, "decisions per simulated second [Hz]")
-    min_cluster: int = param(3, "smallest frontier cluster considered [cells]")
-    keep_radius: float = param(0.3, "a goal stays valid while a frontier cell is this close [m]")
-    blacklist_time: float = param(60.0, "an aborted goal is avoided this long [s]")
-    blacklist_radius: float = param(0.5, "around an aborted goal [m]")
-    clearance: float = param(0.2, "path cells need this clearance to mapped walls [m]")
+    rate_hz: float = param(1.0, "decisions per simulated second [Hz]", gt=0.0)
+    min_cluster: int = param(3, "smallest frontier cluster considered [cells]", ge=1)
+    keep_radius: float = param(0.3, "a goal stays valid while a frontier cell is this close [m]", ge=0.0)
+    blacklist_time: float = param(60.0, "an aborted goal is avoided this long [s]", ge=0.0)
+    blacklist_radius: float = param(0.5, "around an aborted goal [m]", ge=0.0)
+    clearance: float = param(0.2, "path cells need this clearance to mapped walls [m]", ge=0.0)
 
 
 class Nearest:
@@ -108,10 +108,14 @@ class Nearest:
         assert self.team is not None
         pose = obs.poses[i]
         start = obs.spec.cell_of(pose.x, pose.y)
+        own = self._own_disc(obs, i)
         window = (slice(max(start[0] - 2, 0), start[0] + 3), slice(max(start[1] - 2, 0), start[1] + 3))
-        if not np.all(np.isfinite(cost[window])):
+        if not np.all(np.isfinite(cost[window])) or not np.all(np.isfinite(cost[own])):
             cost = cost.copy()  # let the robot leave the narrow spot it stands in
             cost[window][obs.merged[window] != OCCUPIED] = 1.0
+            # cells under the robot are the robot as teammates' lasers see it, never a wall
+            # (costmap_2d clears the footprint the same way)
+            cost[own] = 1.0
         usable = labels.copy()
         usable[~np.isfinite(cost)] = 0
         self._apply_blacklist(obs, i, usable)
@@ -127,6 +131,20 @@ class Nearest:
         cols = obs.spec.cols
         return [(float(d[k]), int(labs[k]), (int(flat[k] // cols), int(flat[k] % cols)))
                 for k in first]
+
+    def _own_disc(self, obs: Observation, i: int) -> tuple[np.ndarray, np.ndarray]:
+        """Cells within the robot's radius plus the path clearance and a cell of its pose."""
+        assert self.team is not None
+        pose, spec = obs.poses[i], obs.spec
+        reach = self.team.robot_radius + self.params.clearance + spec.resolution
+        r_lo, c_lo = spec.cell_of(pose.x - reach, pose.y - reach)
+        r_hi, c_hi = spec.cell_of(pose.x + reach, pose.y + reach)
+        r_lo, c_lo = max(r_lo, 0), max(c_lo, 0)
+        r_hi, c_hi = min(r_hi, spec.rows - 1), min(c_hi, spec.cols - 1)
+        rows, cols = np.mgrid[r_lo:r_hi + 1, c_lo:c_hi + 1]
+        xs, ys = spec.point_of(rows, cols)
+        inside = np.hypot(xs - pose.x, ys - pose.y) <= reach
+        return rows[inside], cols[inside]
 
     def _drop_near(self, obs: Observation, i: int, usable: np.ndarray) -> None:
         """Frontier cells within the goal tolerance would count as reached before being seen."""

@@ -1,0 +1,280 @@
+"""local_planner: the compiled rollout kernels against their slow twins, the local costmap's
+marking / clearing / inflation, and the planner's behaviour (acceleration, walls, boxed in,
+escape)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from reference import (
+    create_trajectories_reference,
+    footprint_cost_reference,
+    inflate_reference,
+    target_distance_reference,
+    trajectory_reference,
+)
+
+from mrexplore import _rollout
+from mrexplore.config import LocalPlannerConfig
+from mrexplore.grid import Pose
+from mrexplore.robot.local_costmap import INSCRIBED, LETHAL, LocalCostmap, inflation_costs
+from mrexplore.robot.local_planner import TrajectoryPlanner
+from mrexplore.sim.kinematics import integrate
+
+CFG = LocalPlannerConfig()
+# a coarse window so that the pure-Python twin stays fast
+COARSE = dataclasses.replace(CFG, resolution=0.03, vx_samples=6, vtheta_samples=7)
+
+
+def scene(seed: int, config: LocalPlannerConfig, n_points: int = 12) -> tuple[LocalCostmap, Pose]:
+    rng = np.random.default_rng(seed)
+    pose = Pose(float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1)), float(rng.uniform(-3, 3)))
+    costmap = LocalCostmap(config)
+    angles = rng.uniform(-math.pi, math.pi, n_points)
+    ranges = rng.uniform(0.2, 0.7, n_points)
+    points = np.stack([pose.x + ranges * np.cos(angles), pose.y + ranges * np.sin(angles)], axis=1)
+    costmap.update(pose, (pose.x, pose.y), points)
+    return costmap, pose
+
+
+def straight_plan(pose: Pose, heading: float, length: float = 5.0, step: float = 0.05) -> np.ndarray:
+    s = np.arange(0.0, length, step)
+    return np.stack([pose.x + s * math.cos(heading), pose.y + s * math.sin(heading)], axis=1)
+
+
+# -- twins ---------------------------------------------------------------------------------------
+@pytest.mark.parametrize("seed", range(6))
+def test_footprint_cost_matches_reference(seed):
+    rng = np.random.default_rng(seed)
+    cost = rng.choice(np.array([0, 10, 120, 252, 253, 254, 255], dtype=np.uint8), size=(60, 70),
+                      p=[0.5, 0.2, 0.1, 0.05, 0.05, 0.07, 0.03])
+    footprint = LocalCostmap(CFG).footprint
+    g = (-0.3, -0.2, 0.01)
+    for _ in range(50):
+        x, y, th = rng.uniform(-0.35, 0.5), rng.uniform(-0.25, 0.45), rng.uniform(-4, 4)
+        assert _rollout.footprint_cost(cost, *g, footprint, x, y, th) == \
+            footprint_cost_reference(cost, g, footprint, x, y, th)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_target_distance_matches_reference(seed):
+    rng = np.random.default_rng(seed)
+    cost = rng.choice(np.array([0, 50, 253, 254], dtype=np.uint8), size=(25, 33), p=[0.6, 0.2, 0.1, 0.1])
+    within = (rng.random(cost.shape) < 0.1).astype(np.uint8)
+    seeds = np.stack([rng.integers(0, 25, 4), rng.integers(0, 33, 4)], axis=1).astype(np.int64)
+    out = np.empty(cost.shape)
+    _rollout.target_distance(cost, within, seeds, out)
+    np.testing.assert_array_equal(out, target_distance_reference(cost, within.astype(bool), seeds))
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_inflation_matches_reference(seed):
+    rng = np.random.default_rng(seed)
+    config = dataclasses.replace(CFG, resolution=0.02, width=0.8, height=0.6)
+    costmap = LocalCostmap(config)
+    obstacles = np.where(rng.random((costmap.rows, costmap.cols)) < 0.01, LETHAL, 0).astype(np.uint8)
+    out = np.empty_like(obstacles)
+    _rollout.inflate(obstacles, inflation_costs(config, costmap.inscribed_radius), out)
+    expected = inflate_reference(obstacles, 0.02, costmap.inscribed_radius, 0.55, 10.0)
+    np.testing.assert_array_equal(out, expected)
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_rollout_and_sampling_match_reference(seed):
+    rng = np.random.default_rng(seed)
+    costmap, pose = scene(seed, COARSE)
+    planner = TrajectoryPlanner(COARSE)
+    planner.set_plan(straight_plan(pose, pose.yaw + rng.uniform(-1.5, 1.5)))
+    window, _ = planner._transformed_plan(pose, costmap)
+    assert window is not None
+    planner._update_grids(pose, window, costmap)
+    grids = (costmap.cost, planner.path_dist, planner.goal_dist, costmap.origin_x, costmap.origin_y,
+             costmap.resolution, costmap.footprint, planner._scoring(costmap))
+    g = (costmap.origin_x, costmap.origin_y, costmap.resolution)
+    ref_grids = (costmap.cost, planner.path_dist, planner.goal_dist, g, costmap.footprint,
+                 planner._scoring(costmap))
+    codes = set()
+    for _ in range(20):
+        vx, vth = rng.uniform(0, 0.3), rng.uniform(-0.9, 0.9)
+        samp = (rng.uniform(-0.1, 0.3), rng.uniform(-1, 1))
+        got = _rollout.score_trajectory(*grids, pose.x, pose.y, pose.yaw, vx, vth, *samp)
+        want = trajectory_reference(*ref_grids, pose.x, pose.y, pose.yaw, vx, vth, *samp)
+        assert got == pytest.approx(want, rel=1e-12, abs=1e-12)
+        codes.add(math.copysign(1, got[0]))
+    for escaping, left, right in ((False, False, False), (True, False, True), (False, True, False)):
+        vx, vth = rng.uniform(0, 0.3), rng.uniform(-0.9, 0.9)
+        args = (pose.x, pose.y, pose.yaw, vx, vth, 0.05, 0.3, -1.0, 0.9, COARSE.vx_samples,
+                COARSE.vtheta_samples, 0.7, 0.325, escaping, left, right)
+        got = _rollout.create_trajectories(*grids, *args)
+        want = create_trajectories_reference(*ref_grids, *args)
+        assert got == pytest.approx(want, rel=1e-12, abs=1e-12)
+        # the box-max shortcut skips outline walks only where they cannot change the choice
+        assert _rollout.create_trajectories(*grids, *args, costmap.box_max) == got
+
+
+def test_box_max_matches_a_padded_window_maximum():
+    rng = np.random.default_rng(3)
+    for h in (0, 1, 4, 21):
+        cost = rng.integers(0, 256, size=(31, 47)).astype(np.uint8)
+        out = np.zeros_like(cost)
+        _rollout.box_max(cost, h, out)
+        padded = np.pad(cost, h, constant_values=255)
+        want = np.array([[padded[r:r + 2 * h + 1, c:c + 2 * h + 1].max() for c in range(47)]
+                         for r in range(31)])
+        np.testing.assert_array_equal(out, want)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_box_max_shortcut_gives_the_same_choice_at_full_resolution(seed):
+    rng = np.random.default_rng(100 + seed)
+    costmap, pose = scene(seed, CFG, n_points=40)
+    planner = TrajectoryPlanner(CFG)
+    planner.set_plan(straight_plan(pose, pose.yaw + rng.uniform(-1.5, 1.5)))
+    window, _ = planner._transformed_plan(pose, costmap)
+    assert window is not None
+    planner._update_grids(pose, window, costmap)
+    grids = (costmap.cost, planner.path_dist, planner.goal_dist, costmap.origin_x, costmap.origin_y,
+             costmap.resolution, costmap.footprint, planner._scoring(costmap))
+    for _ in range(5):
+        args = (pose.x, pose.y, pose.yaw, rng.uniform(0, 0.3), rng.uniform(-0.9, 0.9), 0.05, 0.3,
+                -1.0, 0.9, CFG.vx_samples, CFG.vtheta_samples, 0.7, 0.325, False, False, False)
+        assert (_rollout.create_trajectories(*grids, *args, costmap.box_max)
+                == _rollout.create_trajectories(*grids, *args))
+
+
+# -- the local costmap ---------------------------------------------------------------------------
+def test_costmap_marks_within_obstacle_range_and_clears_along_rays():
+    costmap = LocalCostmap(CFG)
+    pose = Pose(0.0, 0.0, 0.0)
+    wall = np.array([[0.5, y] for y in np.linspace(-0.3, 0.3, 61)])
+    costmap.update(pose, (0.0, 0.0), wall)
+    r, c = costmap.spec.cell_of(0.5, 0.0)
+    assert costmap.obstacles[r, c] == LETHAL
+    assert costmap.cost[r, c - 5] == INSCRIBED  # 5 cells < inscribed radius
+    assert 0 < costmap.cost[r, c - 30] < INSCRIBED  # decaying inflation
+    # the wall is gone: dense beams now end beyond the window and clear the cells they pass
+    # (sparse beams leave some cells: Bresenham rays need not cross every cell of a thin wall)
+    angles = np.linspace(-0.7, 0.7, 1401)
+    far = 2.0 * np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    costmap.update(pose, (0.0, 0.0), far)
+    assert costmap.obstacles[r, c] == 0
+    assert not (costmap.cost >= INSCRIBED).any()
+    # readings flagged invalid (max range) neither mark nor clear
+    costmap.update(pose, (0.0, 0.0), wall, valid=np.zeros(len(wall), dtype=bool))
+    assert costmap.obstacles.max() == 0
+    # beyond obstacle_range nothing is marked (a short range makes the window's edge far)
+    short = LocalCostmap(dataclasses.replace(CFG, obstacle_range=0.4))
+    short.update(pose, (0.0, 0.0), wall)
+    assert short.obstacles.max() == 0
+
+
+def test_costmap_rolls_with_the_robot_and_clears_its_footprint():
+    costmap = LocalCostmap(CFG)
+    costmap.update(Pose(0.0, 0.0, 0.0), (0.0, 0.0), np.array([[0.6, 0.0], [0.05, 0.0]]))
+    assert costmap.obstacles[costmap.spec.cell_of(0.6, 0.0)] == LETHAL
+    assert costmap.obstacles[costmap.spec.cell_of(0.05, 0.0)] == 0  # under the footprint
+    costmap.update(Pose(0.3, 0.0, 0.0), (0.3, 0.0), np.zeros((0, 2)))
+    assert costmap.origin_x == pytest.approx(0.3 - 0.7475, abs=0.011)
+    (r, c), = np.argwhere(costmap.obstacles == LETHAL)  # remembered, shifted by whole cells
+    x, y = costmap.spec.point_of(r, c)
+    assert abs(x - 0.6) <= 0.011 and abs(y) <= 0.011
+    costmap.update(Pose(2.0, 0.0, 0.0), (2.0, 0.0), np.zeros((0, 2)))
+    assert costmap.obstacles.max() == 0  # left the window: forgotten
+
+
+# -- the planner ---------------------------------------------------------------------------------
+def drive(planner: TrajectoryPlanner, costmap: LocalCostmap, pose: Pose, seconds: float,
+          walls: np.ndarray | None = None):
+    """Apply each command for one control period (Gazebo's kobuki plugin sets wheel speeds at
+    once); yield ``(t, pose, command)``."""
+    v = w = 0.0
+    period = CFG.sim_period
+    for k in range(int(round(seconds / period))):
+        points = walls if walls is not None else np.zeros((0, 2))
+        costmap.update(pose, (pose.x, pose.y), points)
+        cmd = planner.compute_velocity_commands(pose, v, w, costmap)
+        yield k * period, pose, cmd
+        v, w = (cmd.v, cmd.w) if cmd.ok else (0.0, 0.0)
+        pose = integrate(pose, v, w, period)
+
+
+def test_standstill_reaches_quarter_speed_within_2_5_s():
+    pose = Pose(0.0, 0.0, 0.0)
+    planner = TrajectoryPlanner(CFG)
+    planner.set_plan(straight_plan(pose, 0.0, 6.0))
+    speeds = [(t + CFG.sim_period, cmd.v) for t, _, cmd in drive(planner, LocalCostmap(CFG), pose, 4.0)]
+    first = next(t for t, v in speeds if v >= 0.25)
+    assert first <= 2.5
+    assert max(v for _, v in speeds) <= CFG.max_vel_x + 1e-9
+    # not at once either: each cycle's window grows by acc_lim_x * sim_time
+    assert first >= 3 * CFG.sim_period - 1e-9
+
+
+def test_never_drives_into_a_wall_across_the_path():
+    pose = Pose(0.0, 0.0, 0.0)
+    wall = np.array([[0.6, y] for y in np.linspace(-0.7, 0.7, 141)])
+    planner = TrajectoryPlanner(CFG)
+    planner.set_plan(straight_plan(pose, 0.0, 3.0))
+    costmap = LocalCostmap(CFG)
+    for _, p, cmd in drive(planner, costmap, pose, 10.0, wall):
+        assert p.x + 0.19 < 0.6  # the padded footprint never reaches the wall
+        if cmd.ok and cmd.v > 0:
+            assert costmap.footprint_cost(p.x, p.y, p.yaw) >= 0
+
+
+def test_boxed_in_reports_no_valid_trajectory():
+    pose = Pose(0.0, 0.0, 0.0)
+    s = np.linspace(-0.3, 0.3, 61)
+    box = np.concatenate([np.stack([np.full_like(s, 0.3), s], 1), np.stack([np.full_like(s, -0.3), s], 1),
+                          np.stack([s, np.full_like(s, 0.3)], 1), np.stack([s, np.full_like(s, -0.3)], 1)])
+    costmap = LocalCostmap(CFG)
+    costmap.update(pose, (0.0, 0.0), box)
+    planner = TrajectoryPlanner(CFG)
+    planner.set_plan(straight_plan(pose, 0.0, 3.0))
+    assert planner.compute_velocity_commands(pose, 0.0, 0.0, costmap) == (0.0, 0.0, False)
+    # the same robot with the box open towards the goal has a way out
+    costmap = LocalCostmap(CFG)
+    costmap.update(pose, (0.0, 0.0), box[box[:, 0] < 0.29])
+    assert planner.compute_velocity_commands(pose, 0.0, 0.0, costmap).ok
+
+
+def test_escape_backs_up_when_every_trajectory_collides_and_resets_after_escape_reset_dist():
+    config = dataclasses.replace(CFG, footprint_clearing_enabled=False)
+    pose = Pose(0.0, 0.0, 0.0)
+    costmap = LocalCostmap(config)
+    costmap.update(pose, (0.0, 0.0), np.array([[0.185, 0.0]]))  # lethal on the footprint's outline
+    assert costmap.footprint_cost(0.0, 0.0, 0.0) == -1
+    planner = TrajectoryPlanner(config)
+    planner.set_plan(straight_plan(pose, 0.0, 3.0))
+    cmd = planner.compute_velocity_commands(pose, 0.0, 0.0, costmap)
+    assert cmd == (config.escape_vel, 0.0, True)  # backing up counts as valid, as in the original
+    assert planner.escaping and planner.escape_pose[:2] == (0.0, 0.0)
+    # still within escape_reset_dist of where it started: still escaping
+    near = Pose(-0.05, 0.0, 0.0)
+    planner.compute_velocity_commands(near, config.escape_vel, 0.0, costmap)
+    assert planner.escaping
+    away = Pose(-0.15, 0.0, 0.0)
+    costmap.update(away, (away.x, away.y), np.zeros((0, 2)))
+    cmd = planner.compute_velocity_commands(away, config.escape_vel, 0.0, costmap)
+    assert cmd.ok and not planner.escaping
+
+
+def test_goal_within_tolerance_stops_and_reports_reached():
+    pose = Pose(0.0, 0.0, 0.0)
+    planner = TrajectoryPlanner(CFG)
+    planner.set_plan(straight_plan(pose, 0.0, 0.45))
+    costmap = LocalCostmap(CFG)
+    costmap.update(pose, (0.0, 0.0), np.zeros((0, 2)))
+    assert planner.compute_velocity_commands(pose, 0.2, 0.0, costmap) == (0.0, 0.0, True)
+    assert planner.is_goal_reached()
+    # a goal yaw beyond yaw_goal_tolerance: slow down first (acc_lim_x * sim_period), then turn
+    strict = TrajectoryPlanner(dataclasses.replace(CFG, yaw_goal_tolerance=0.1))
+    strict.set_plan(straight_plan(pose, 0.0, 0.45), goal_yaw=math.pi / 2)
+    cmd = strict.compute_velocity_commands(pose, 0.2, 0.0, costmap)
+    assert cmd.ok and cmd.v == pytest.approx(0.2 - 0.05 * 0.2) and cmd.w == 0.0
+    cmd = strict.compute_velocity_commands(pose, 0.0, 0.0, costmap)
+    assert cmd.ok and cmd.v == 0.0 and CFG.min_in_place_vel_theta <= cmd.w <= 1.0
+    assert not strict.is_goal_reached()
