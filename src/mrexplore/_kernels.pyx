@@ -135,21 +135,24 @@ cdef double AT_RANGE = 1e-9
 
 
 def integrate_scan(float[:, ::1] logodds, double px, double py, const double[::1] angles,
-                   const double[::1] ranges, double extension, double l_hit, double l_miss,
-                   double l_clamp):
+                   const double[::1] ranges, const unsigned char[::1] marks, double extension,
+                   double l_hit, double l_miss, double l_clamp):
     """Add one scan to a log-odds grid in place; ``nan`` marks a cell never observed.
 
-    ``ranges[i]`` is beam i's measured range [cells] (``inf`` or ``nan``: skip the beam). The hit
-    goes to the first cell the beam enters within ``[range, range + extension]`` (so range noise
-    does not put it in the free cell before a wall), else to the cell holding the end point; every
-    cell the beam passes through before that cell gets ``-l_miss``, that cell ``+l_hit``; values
-    are clamped to ``[-l_clamp, l_clamp]``; a ``nan`` cell starts from 0.
+    ``ranges[i]`` is beam i's measured range [cells] (``inf`` or ``nan``: skip the beam). A beam
+    with ``marks[i]`` set has a hit: it goes to the first cell the beam enters within ``[range,
+    range + extension]`` (so range noise does not put it in the free cell before a wall), else to
+    the cell holding the end point; every cell the beam passes through before that cell gets
+    ``-l_miss``, that cell ``+l_hit``. A beam without a mark only frees the cells before the one
+    holding its end point (gmapping's truncated reading). Values are clamped to ``[-l_clamp,
+    l_clamp]``; a ``nan`` cell starts from 0.
     """
     cdef Py_ssize_t rows = logodds.shape[0], cols = logodds.shape[1]
     cdef Py_ssize_t i, row, col, r0, c0, idx, step_i
     cdef double dx, dy, t_x, t_y, dt_x, dt_y, value, r, t_cur, t_next, r_lo, r_hi
     cdef Py_ssize_t left_c, left_r
     cdef int step_c, step_r
+    cdef bint hit
     cdef float* lp = &logodds[0, 0]
     cdef float old
     r0 = <Py_ssize_t>floor(py)
@@ -172,8 +175,9 @@ def integrate_scan(float[:, ::1] logodds, double px, double py, const double[::1
             dt_x = fabs(1.0 / dx) if dx != 0 else INFINITY
             dt_y = fabs(1.0 / dy) if dy != 0 else INFINITY
             t_cur = 0.0
-            r_lo = r - AT_RANGE
-            r_hi = r + extension
+            hit = marks[i] != 0
+            r_lo = r - AT_RANGE if hit else INFINITY
+            r_hi = r + extension if hit else r
             if not (0 <= row < rows and 0 <= col < cols):
                 continue
             # cells left before the walk would leave the grid, per axis: one integer test per
@@ -186,8 +190,9 @@ def integrate_scan(float[:, ::1] logodds, double px, double py, const double[::1
                     old = 0.0
                 t_next = t_x if t_x < t_y else t_y
                 if (t_cur >= r_lo and t_cur > 0.0) or t_next > r_hi:
-                    value = old + l_hit
-                    lp[idx] = value if value < l_clamp else l_clamp
+                    if hit:
+                        value = old + l_hit
+                        lp[idx] = value if value < l_clamp else l_clamp
                     break
                 value = old - l_miss
                 lp[idx] = value if value > -l_clamp else -l_clamp

@@ -57,7 +57,11 @@ def test_integrate_scan_matches_the_reference_on_random_scans(scene):
     rng = np.random.default_rng(seed)
     spec = GridSpec(shape[0], shape[1], resolution, rng.uniform(-5, 5), rng.uniform(-5, 5))
     size = max(shape) * resolution
-    config = MappingConfig(used_range=0.8 * size, hit_extension=extension, l_clamp=clamp)
+    # even scenes: maxRange = maxUrange; odd: readings between 0.6 and 0.9 of the size are cut
+    max_range = 0.8 * size if seed % 2 == 0 else 0.9 * size
+    config = MappingConfig(max_range=max_range, used_range=0.8 * size if seed % 2 == 0
+                           else 0.6 * size, hit_extension=extension, l_clamp=clamp)
+    sensor_max = (math.inf, 0.7 * size)[seed % 2]  # no returns count as this
     start = random_start(rng, shape, clamp)
     fast, slow = start.copy(), start.copy()
     for _ in range(4):
@@ -66,8 +70,8 @@ def test_integrate_scan_matches_the_reference_on_random_scans(scene):
         sy = spec.origin_y + rng.random() * spec.height_m
         angles = rng.uniform(-math.pi, math.pi, 60)
         ranges = random_ranges(rng, 60, size, config.used_range)
-        integrate_scan(fast, spec, sx, sy, angles, ranges, config)
-        integrate_reference(slow, spec, sx, sy, angles, ranges, config)
+        integrate_scan(fast, spec, sx, sy, angles, ranges, config, sensor_max)
+        integrate_reference(slow, spec, sx, sy, angles, ranges, config, sensor_max)
         assert fast.dtype == np.float32
         np.testing.assert_array_equal(fast, slow)
     assert not np.array_equal(fast, start, equal_nan=True)  # the scans did change the map
@@ -126,15 +130,51 @@ def test_without_extension_a_short_return_hits_the_cell_before_the_wall():
     assert threshold_map(logodds).tolist() == [[FREE] * 3 + [OCCUPIED, UNKNOWN, UNKNOWN]]
 
 
-def test_skipped_beams_change_nothing():
+def test_gmapping_skips_readings_beyond_max_range_and_no_returns_beyond_it():
     logodds = np.full(ROW.shape, np.nan, dtype=np.float32)
-    config = dataclasses.replace(CONFIG, used_range=0.3)
-    ranges = np.array([np.inf, np.nan, 0.30001, 5.0])
-    integrate_scan(logodds, ROW, 0.05, 0.05, np.zeros(4), ranges, config)
+    config = dataclasses.replace(CONFIG, max_range=0.3, used_range=0.3)
+    ranges = np.array([np.inf, np.nan, 0.30001, 5.0, 0.0])
+    integrate_scan(logodds, ROW, 0.05, 0.05, np.zeros(5), ranges, config, sensor_max=0.5)
     assert np.isnan(logodds).all()
-    # a range exactly at used_range is integrated
-    integrate_scan(logodds, ROW, 0.05, 0.05, np.zeros(1), np.array([0.3]), config)
-    assert logodds[0, 3] == np.float32(1.2)
+
+
+def test_gmapping_cuts_readings_beyond_used_range_to_free_cells_only():
+    """maxUrange 0.3 < reading <= maxRange 0.5: the cells up to 0.3 m are free, no hit; a reading
+    exactly at maxUrange is cut too (gmapping hits only when d < maxUrange)."""
+    config = dataclasses.replace(CONFIG, max_range=0.5, used_range=0.3)
+    for reading in (0.3, 0.45, np.inf):
+        logodds = np.full(ROW.shape, np.nan, dtype=np.float32)
+        integrate_scan(logodds, ROW, 0.05, 0.05, np.zeros(1), np.array([reading]), config,
+                       sensor_max=0.5)
+        # the beam from x = 0.05 ends at 0.35 m, in cell 3: cells 0-2 free, cell 3 untouched
+        assert (logodds[0, :3] == np.float32(-0.4)).all(), reading
+        assert np.isnan(logodds[0, 3:]).all(), reading
+    logodds = np.full(ROW.shape, np.nan, dtype=np.float32)
+    integrate_scan(logodds, ROW, 0.05, 0.05, np.zeros(1), np.array([0.2]), config)
+    assert logodds[0, 2] == np.float32(1.2)  # short of maxUrange: a hit (end point at 0.25 m)
+
+
+def test_a_short_sensor_in_an_open_room_frees_space_with_gmapping_ranges():
+    """A 3.5 m laser in the middle of a 12 m room sees no wall. With maxRange 3.5 and maxUrange
+    3.0 (how short-range set-ups configure gmapping) the room fills with free cells out to 3 m
+    and nothing is marked occupied; with the seed's 50 m the no-return readings (reported at
+    3.5 m, as Gazebo does) become hits: a ring of phantom walls."""
+    spec = GridSpec(rows=120, cols=120, resolution=0.1, origin_x=-6.0, origin_y=-6.0)
+    angles = np.linspace(-math.pi, math.pi, 720, endpoint=False)
+    ranges = np.full(720, np.inf)  # nothing within reach
+    short = dataclasses.replace(CONFIG, max_range=3.5, used_range=3.0)
+    logodds = np.full(spec.shape, np.nan, dtype=np.float32)
+    integrate_scan(logodds, spec, 0.0, 0.0, angles, ranges, short, sensor_max=3.5)
+    published = threshold_map(logodds)
+    free_m2 = np.count_nonzero(published == FREE) * 0.01
+    assert free_m2 == pytest.approx(math.pi * 3.0**2, rel=0.08)
+    assert not (published == OCCUPIED).any()
+    seed = dataclasses.replace(CONFIG, max_range=50.0, used_range=50.0)
+    logodds = np.full(spec.shape, np.nan, dtype=np.float32)
+    integrate_scan(logodds, spec, 0.0, 0.0, angles, ranges, seed, sensor_max=3.5)
+    ring = np.argwhere(threshold_map(logodds) == OCCUPIED)
+    radius = np.hypot(*spec.point_of(ring[:, 0], ring[:, 1]))
+    assert len(ring) > 100 and np.all(np.abs(radius - 3.5) < 0.15)
 
 
 def test_a_beam_leaving_the_grid_marks_misses_only():
