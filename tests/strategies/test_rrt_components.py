@@ -487,7 +487,8 @@ def test_root_moves_to_the_nearest_free_cell_when_asked():
     team = TeamInfo(1, (Pose(0.35, 0.05, 0.0),), spec, 0.18, 10.0, 0.5)
     obs = observation(0.0, grid, spec, [(0.35, 0.05)], [GoalStatus.NONE])
     for on_free, root in ((True, (-0.05, 0.05)), (False, (0.35, 0.05))):
-        strategy = RRTExploration(RRTParams(root_on_free=on_free))
+        strategy = RRTExploration(RRTParams(root_on_free=on_free, clicked_point_delay=0.0,
+                                            clicked_point_spread=0.0))
         strategy.reset(team, np.random.default_rng(0))
         strategy.decide(obs)
         np.testing.assert_allclose(strategy.global_tree.vertices[0], root)

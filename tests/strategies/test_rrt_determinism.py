@@ -37,7 +37,8 @@ def run(seed: int, steps: int = 60):
     statuses = [GoalStatus.NONE] * 3
     for step in range(steps):
         merged, own = maps(step)
-        obs = Observation(time=round(0.1 * step, 10), merged=merged, robot_maps=own,
+        # from 15 s on: after the operator's clicks (clicked_point_delay 9.5 +- 3 s)
+        obs = Observation(time=round(15.0 + 0.1 * step, 10), merged=merged, robot_maps=own,
                           poses=STARTS, goals=(None,) * 3, statuses=tuple(statuses), spec=SPEC,
                           map_stamp=step // 10)
         sent = strategy.decide(obs)
@@ -68,12 +69,13 @@ def test_detectors_draw_from_independent_streams():
     strategy = make_strategy("rrt")
     team = TeamInfo(3, STARTS, SPEC, robot_radius=0.18, sensor_range=10.0, goal_tolerance=0.5)
     strategy.reset(team, np.random.default_rng(0))
-    draws = [rng.random(4) for rng in strategy._rngs]
-    assert len({tuple(d) for d in draws}) == 4
+    draws = [rng.random(4) for rng in strategy._rngs]  # 4 detectors + start-up and timing
+    assert len({tuple(d) for d in draws}) == 5
 
 
 def test_debug_output_is_written(tmp_path):
-    strategy = make_strategy("rrt", {"debug_every": 2.0})
+    strategy = make_strategy("rrt", {"debug_every": 2.0, "clicked_point_delay": 0.0,
+                                     "clicked_point_spread": 0.0})
     strategy.enable_debug(tmp_path)
     team = TeamInfo(3, STARTS, SPEC, robot_radius=0.18, sensor_range=10.0, goal_tolerance=0.5)
     strategy.reset(team, np.random.default_rng(1))

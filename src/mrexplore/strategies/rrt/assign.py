@@ -218,7 +218,20 @@ class Assigner:
         self.history: list[tuple[float, int, float, float, float]] = []  # t, robot, x, y, revenue
 
     def tick(self, obs: Observation, centroids: np.ndarray) -> dict[int, Point]:
-        """One assigner loop at ``obs.time``: the goals it sends (robot index -> point)."""
+        """One assigner loop at ``obs.time`` that keeps the cool-down itself (no compute time)."""
+        if self.started and (obs.time + _TIME_EPS < self.next_time or len(centroids) == 0):
+            return {}
+        goals = self.cycle(obs, centroids, obs.time)
+        if len(centroids):
+            self.next_time = obs.time + self.delay
+        return goals
+
+    def cycle(self, obs: Observation, centroids: np.ndarray, now: float) -> dict[int, Point]:
+        """One pass of the assigner's loop body at time ``now`` [s]: the goals it sends.
+
+        The first pass with a non-empty list first sends every robot its own position
+        (assigner.py:74-75); every pass with centroids then assigns the single best pair.
+        """
         goals: dict[int, Point] = {}
         if not self.started:
             if len(centroids) == 0:
@@ -227,14 +240,13 @@ class Assigner:
                 goals[i] = Point(float(pose.x), float(pose.y))
                 self.assigned[i] = (pose.x, pose.y)
             self.started = True
-        if obs.time + _TIME_EPS < self.next_time or len(centroids) == 0:
+        if len(centroids) == 0:
             return goals
         robot, j, value = self.auction(obs, centroids)
         point = Point(float(centroids[j, 0]), float(centroids[j, 1]))
         goals[robot] = point
         self.assigned[robot] = point
-        self.next_time = obs.time + self.delay
-        self.history.append((obs.time, robot, point.x, point.y, value))
+        self.history.append((now, robot, point.x, point.y, value))
         return goals
 
     def gains(self, obs: Observation, centroids: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -231,13 +231,45 @@ def _mean_shift_nb(X, bandwidth, max_iter, stop):
     return centres[unique], intensities[unique]
 
 
+# costmap_common_params.yaml (mrs_env_simulator): the Kobuki octagon, circumradius 0.18 m [m]
+FOOTPRINT = ((-0.127, -0.127), (-0.18, 0.0), (-0.127, 0.127), (0.0, 0.18),
+             (0.127, 0.127), (0.18, 0.0), (0.127, -0.127), (0.0, -0.18))
+FOOTPRINT_RADIUS = 0.18  # [m] the octagon's circumradius, scaled to ``robot.radius``
+
+
+def padded_inscribed_radius(footprint, padding: float) -> float:
+    """Inscribed radius [m] of a footprint polygon after costmap_2d's ``padFootprint``.
+
+    ``padFootprint`` (footprint.cpp:138-147) moves every non-zero coordinate ``padding`` further
+    from zero; ``calculateMinAndMaxDistances`` (footprint.cpp:41-67) then takes the smallest
+    distance from the centre to a vertex or an edge. For the thesis' octagon and
+    ``footprint_padding`` 0.01 (navigation.launch:57) that is 0.1772 m (0.1661 m unpadded), less
+    than robot radius + padding (0.19 m) because the octagon's edges lie inside its circle.
+
+    Examples:
+        >>> round(padded_inscribed_radius(FOOTPRINT, 0.01), 4)
+        0.1772
+    """
+    pts = [(x + math.copysign(padding, x) * (x != 0), y + math.copysign(padding, y) * (y != 0))
+           for x, y in footprint]
+    best = math.inf
+    for (x0, y0), (x1, y1) in zip(pts, pts[1:] + pts[:1], strict=True):
+        dx, dy = x1 - x0, y1 - y0
+        u = min(max(-(x0 * dx + y0 * dy) / (dx * dx + dy * dy), 0.0), 1.0)
+        best = min(best, math.hypot(x0, y0), math.hypot(x0 + u * dx, y0 + u * dy))
+    return best
+
+
 def costmap_margin(threshold: float, inscribed_radius: float, cost_scaling_factor: float = 10.0,
                    inflation_radius: float = 0.55) -> float:
     """Distance to an obstacle [m] up to which a costmap cell reads ``> threshold``.
 
-    costmap_2d publishes raw cost ``c`` as ``1 + 97 * (c - 1) // 251`` (253 -> 99, 254 -> 100),
-    and inflates with ``c = 252 * exp(-factor * (d - r_inscribed))`` up to ``inflation_radius``.
-    Threshold 70 needs ``c >= 183``, i.e. ``d <= r_inscribed + 0.032``; threshold 50 gives 0.065.
+    costmap_2d publishes raw cost ``c`` as ``1 + 97 * (c - 1) // 251`` (253 -> 99, 254 -> 100;
+    costmap_2d_publisher.cpp:61-71), and inflates with ``c = 252 * exp(-factor * (d -
+    r_inscribed))`` up to ``inflation_radius`` (inflation_layer.h:104-119). Threshold 70 needs
+    ``c >= 183``, i.e. ``d <= r_inscribed + ln(252 / 183) / 10 = r_inscribed + 0.032``; with the
+    thesis' padded octagon (``r_inscribed`` 0.1772 m, :func:`padded_inscribed_radius`) the
+    cut-off is 0.1772 + 0.0320 = 0.2092 m. Threshold 50 gives ``r_inscribed + 0.065``.
 
     Returns:
         the margin [m]; ``-inf`` when no cost exceeds the threshold, 0 for lethal cells only.
@@ -321,6 +353,7 @@ class FrontierFilter:
         self.store = np.zeros((0, 2))
         self.published = np.zeros((0, 2))
         self.clusterings = 0
+        self.n_centres = 0  # mean-shift centres of the last cycle, before any deletion
         self._pending: list[np.ndarray] = []
         self._offsets: dict[float, np.ndarray] = {}
         self._valid = np.zeros(0, dtype=bool)  # validity of the store at map stamp _stamp
@@ -343,6 +376,7 @@ class FrontierFilter:
                 validity of the store cannot change and is reused (None: always recompute).
         """
         order = self._cluster()
+        self.n_centres = len(self.store)
         if order is not None and map_stamp is not None and map_stamp == self._stamp:
             valid = self._valid[order]
         else:

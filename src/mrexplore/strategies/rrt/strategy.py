@@ -10,6 +10,10 @@ One strategy step is one simulated period of the whole ROS pipeline of ``three_r
            costmap and information-gain validity tests (:mod:`rrt_filter`);
 3. assign  the sequential greedy auction with its 0.5 s cool-down (:mod:`rrt_assign`).
 
+Nothing runs before the operator's five clicks (``clicked_point_delay``); with
+``compute_time`` the filter's and assigner's cycles take the simulated time their work took in
+the original, and points arriving during a MeanShift are lost (:mod:`timing`).
+
 The strategy never declares exploration finished. Parameters keep the launch file's names
 (``Geta`` the global tree's eta, ``eta`` the local trees'); switches from the reference notes'
 section 6.1 default to the faithful value.
@@ -28,7 +32,14 @@ from mrexplore.grid import FREE, Point
 from mrexplore.params import ParameterError, param
 from mrexplore.strategies.base import Observation, StrategySpec, TeamInfo
 from mrexplore.strategies.rrt.assign import Assigner
-from mrexplore.strategies.rrt.filter import FrontierFilter, costmap_margin
+from mrexplore.strategies.rrt.filter import (
+    FOOTPRINT,
+    FOOTPRINT_RADIUS,
+    FrontierFilter,
+    costmap_margin,
+    padded_inscribed_radius,
+)
+from mrexplore.strategies.rrt.timing import AssignerClock, ComputeTime, FilterClock
 from mrexplore.strategies.rrt.tree import RRTDetector
 
 if TYPE_CHECKING:
@@ -39,38 +50,61 @@ if TYPE_CHECKING:
 class RRTParams:
     """Parameters of ``three_robots.launch`` (master) plus the fidelity switches."""
 
-    Geta: float = param(1.0, "global RRT steering step [m] (launch arg Geta)")
-    eta: float = param(1.0, "local RRT steering step [m] (launch arg eta)")
-    info_radius: float = param(1.0, "information-gain radius [m]; the filter uses half of it")
-    info_multiplier: float = param(3.0, "weight of the gain [m^2] against the distance [m]")
-    hysteresis_radius: float = param(3.0, "gain bonus radius around the robot [m]")
-    hysteresis_gain: float = param(2.0, "gain factor within hysteresis_radius [-]")
-    delay_after_assignement: float = param(0.5, "assigner sleep after each goal [s, simulated]")
+    Geta: float = param(1.0, "global RRT steering step [m] (launch arg Geta)", gt=0.0)
+    eta: float = param(1.0, "local RRT steering step [m] (launch arg eta)", gt=0.0)
+    info_radius: float = param(1.0, "information-gain radius [m]; the filter uses half of it", gt=0.0)
+    info_multiplier: float = param(3.0, "weight of the gain [m^2] against the distance [m]", ge=0.0)
+    hysteresis_radius: float = param(3.0, "gain bonus radius around the robot [m]", ge=0.0)
+    hysteresis_gain: float = param(2.0, "gain factor within hysteresis_radius [-]", ge=0.0)
+    delay_after_assignement: float = param(0.5, "assigner sleep after each goal [s, simulated]", ge=0.0)
     costmap_clearing_threshold: float = param(70.0, "a centre where any robot's costmap is "
-                                              "above this is not published (kinetic: 50)")
+                                              "above this is not published (kinetic: 50)", ge=0.0, le=100.0)
     rate: float = param(10.0, "filter and assigner loops per simulated second [Hz]; the launch "
-                        "file's 100 Hz was nominal, one loop is one simulator step here")
-    rrt_hz: float = param(100.0, "iterations per simulated second of every RRT (hard-coded)")
+                        "file's 100 Hz was nominal, one loop is one simulator step here", gt=0.0)
+    rrt_hz: float = param(100.0, "iterations per simulated second of every RRT (hard-coded)", gt=0.0)
     discount_unit: str = param("cell", "discount per unknown cell: 'cell' subtracts 1 "
-                               "(faithful bug), 'area' subtracts res^2")
+                               "(faithful bug), 'area' subtracts res^2", choices=("cell", "area"))
     keep_invalid_in_store: bool = param(True, "invalid centres stay in the filter's store "
                                         "(faithful); False prunes them")
-    oob_value: int = param(100, "map value the trees read outside the grid (100 or -1)")
+    oob_value: int = param(100, "map value the trees read outside the grid (100 or -1)", choices=(100, -1))
     local_tree_map: str = param("own", "local trees check edges on the robot's 'own' map "
-                                "or the 'merged' map")
+                                "or the 'merged' map", choices=("own", "merged"))
     local_initial_root: str = param("shared", "first root of the local trees: 'shared' "
-                                    "(robot 1's start, click 5) or 'pose' (own start)")
+                                    "(robot 1's start, click 5) or 'pose' (own start)",
+                                    choices=("shared", "pose"))
     ros_float32_resolution: bool = param(True, "gain windows use int(r / float32(res)) like "
                                          "the Python nodes reading MapMetaData")
-    footprint_padding: float = param(0.03, "costmap footprint padding [m]; inscribed radius "
-                                     "= robot radius + padding")
-    cost_scaling_factor: float = param(10.0, "costmap inflation decay [1/m]")
-    inflation_radius: float = param(0.55, "costmap inflation radius [m]")
+    footprint_padding: float = param(0.01, "costmap footprint padding [m] (navigation.launch); "
+                                     "the costmap test's inscribed radius is that of the padded "
+                                     "octagon footprint (0.1772 m for robot.radius 0.18)", ge=0.0, lt=1.0)
+    cost_scaling_factor: float = param(10.0, "costmap inflation decay [1/m]", ge=0.0)
+    inflation_radius: float = param(0.55, "costmap inflation radius [m]", ge=0.0)
     root_on_free: bool = param(True, "click 5 is a user's click in known space: when robot 1's "
                                "start cell is not free on the first map, the root moves to the "
                                "nearest free cell centre (False: exactly robot 1's start)")
-    kd_rebuild_every: int = param(1000, "rebuild a tree's KD index after this many inserts")
-    debug_every: float = param(10.0, "simulated seconds between debug snapshots [s]")
+    clicked_point_delay: float = param(
+        9.5, "mean simulated time [s] until the operator has clicked the 5 boundary points the "
+        "detectors wait for (global_rrt_detector.cpp:132): the thesis logs' first robot "
+        "movement (10.28 s) minus our own 0.75 s", ge=0.0)
+    clicked_point_spread: float = param(
+        3.0, "half width [s] of the uniform spread of clicked_point_delay, drawn per run "
+        "(the logs' 1.77 s standard deviation)", ge=0.0)
+    compute_time: bool = param(True, "the filter's and assigner's work takes simulated time "
+                               "(faithful); False: one loop of each per strategy step, no loss")
+    node_rate: float = param(100.0, "the filter's and assigner's loop 'rate' [Hz] "
+                             "(three_robots.launch), used with compute_time", gt=0.0)
+    meanshift_s_per_point: float = param(1.05e-3, "filter MeanShift time per input point [s] "
+                                         "(measured, see docs/fidelity.md)", ge=0.0)
+    filter_s_per_centroid: float = param(0.18e-3, "filter check time per centre at 0.1 m "
+                                         "cells [s] (measured)", ge=0.0)
+    assign_s_base: float = param(2.0e-3, "assigner cycle time without centroids [s] "
+                                 "(measured)", ge=0.0)
+    assign_s_per_centroid: float = param(0.55e-3, "assigner time per centroid at 0.1 m cells "
+                                         "[s] (measured)", ge=0.0)
+    gain_s_per_cell: float = param(1.0e-6, "informationGain time per window cell [s]: scales "
+                                   "the per-centroid times to other resolutions (measured)", ge=0.0)
+    kd_rebuild_every: int = param(1000, "rebuild a tree's KD index after this many inserts", ge=1)
+    debug_every: float = param(10.0, "simulated seconds between debug snapshots [s]", gt=0.0)
 
     def __post_init__(self) -> None:
         choices = {"discount_unit": ("cell", "area"), "local_tree_map": ("own", "merged"),
@@ -98,20 +132,31 @@ class RRTExploration:
         self.filter: FrontierFilter | None = None
         self.assigner: Assigner | None = None
         self.detections = np.zeros((0, 2))  # points detected in the last decide
+        self._detected_at = np.zeros(0, dtype=np.int64)
+        self._period_begin = 0.0  # [s] start of the detectors' last period
         self._budget = 0.0
         self._last_time: float | None = None
         self._debug: RRTDebugWriter | None = None
         self._rngs: list[np.random.Generator] = []
+        self.start_time = 0.0  # [s] the detectors start once the 5 points are clicked
+        self.filter_clock: FilterClock | None = None
+        self.assigner_clock: AssignerClock | None = None
 
     def reset(self, team: TeamInfo, rng: np.random.Generator) -> None:
         """New run: empty store, assigner waiting; trees are planted at the first map."""
         p = self.params
         self.team = team
-        self._rngs = rng.spawn(team.n_robots + 1)  # one independent stream per detector
+        # one independent stream per detector, the last one for the start-up draw
+        self._rngs = rng.spawn(team.n_robots + 2)
         self.global_tree = None
         self.local_trees = []
+        self.start_time = p.clicked_point_delay + p.clicked_point_spread * (
+            2.0 * float(self._rngs[-1].random()) - 1.0)
+        self.start_time = max(self.start_time, 0.0)
+        scale = team.robot_radius / FOOTPRINT_RADIUS
+        footprint = [(x * scale, y * scale) for x, y in FOOTPRINT]
         margin = costmap_margin(p.costmap_clearing_threshold,
-                                team.robot_radius + p.footprint_padding,
+                                padded_inscribed_radius(footprint, p.footprint_padding),
                                 p.cost_scaling_factor, p.inflation_radius)
         self.filter = FrontierFilter(team.n_robots, p.info_radius, margin,
                                      p.keep_invalid_in_store, p.ros_float32_resolution)
@@ -119,6 +164,13 @@ class RRTExploration:
                                  p.hysteresis_radius, p.hysteresis_gain,
                                  p.delay_after_assignement, p.discount_unit,
                                  p.ros_float32_resolution)
+        self.filter_clock = self.assigner_clock = None
+        if p.compute_time:
+            cost = ComputeTime(p.meanshift_s_per_point, p.filter_s_per_centroid, p.assign_s_base,
+                               p.assign_s_per_centroid, p.gain_s_per_cell, 1.0 / p.node_rate,
+                               p.info_radius, p.ros_float32_resolution)
+            self.filter_clock = FilterClock(self.filter, cost)
+            self.assigner_clock = AssignerClock(self.assigner, cost, p.delay_after_assignement)
         self.detections = np.zeros((0, 2))
         self._budget = 0.0
         self._last_time = None
@@ -159,12 +211,28 @@ class RRTExploration:
         """Detect, filter and assign for one period; returns the goals sent in it."""
         if self.filter is None or self.assigner is None:
             raise RuntimeError("RRTExploration.decide() called before reset()")
+        if obs.time + 1e-9 < self.start_time:
+            return {}  # the detectors wait for the clicks, every other node for a point
         if self.global_tree is None:
             self._plant(obs)
-        self.detections = self._detect(obs, self._iterations(obs.time))
-        self.filter.add(self.detections)
-        published = self.filter.cycle(obs.merged, obs.robot_maps, obs.spec, obs.map_stamp)
-        goals = self.assigner.tick(obs, published)
+        n_iter = self._iterations(obs.time)
+        self.detections = self._detect(obs, n_iter)
+        if self.filter_clock is None or self.assigner_clock is None:
+            self.filter.add(self.detections)
+            published = self.filter.cycle(obs.merged, obs.robot_maps, obs.spec, obs.map_stamp)
+            goals = self.assigner.tick(obs, published)
+        else:
+            begin = self._period_begin
+            step = (obs.time - begin) / n_iter if n_iter else 0.0
+            # each detector loops at 100 Hz with its own phase and jitter: a point falls
+            # anywhere within its iteration's slot (without it the detectors' and the
+            # filter's 100 Hz phases lock, and a cycle loses all points or none)
+            times = begin + (self._detected_at + self._rngs[-1].random(len(self.detections))) * step
+            order = np.argsort(times, kind="stable")
+            self.filter_clock.add(self.detections[order], times[order])
+            self.filter_clock.advance(obs.time, obs.merged, obs.robot_maps, obs.spec,
+                                      obs.map_stamp)
+            goals = self.assigner_clock.advance(obs, self.filter_clock)
         if self._debug is not None:
             self._debug.observe(self, obs, goals)
         return dict(goals)
@@ -177,8 +245,12 @@ class RRTExploration:
 
     def _iterations(self, time: float) -> int:
         """RRT iterations per tree for this period: ``rrt_hz * elapsed``, fraction carried."""
-        # before the first call the detectors ran for one period
-        last = time - 1.0 / self.rate_hz if self._last_time is None else self._last_time
+        # before the first call the detectors ran for one period, but not before the clicks
+        first = time - 1.0 / self.rate_hz
+        if self.start_time > 0:
+            first = max(first, self.start_time)
+        last = first if self._last_time is None else self._last_time
+        self._period_begin = last
         elapsed = max(time - last, 0.0)
         self._last_time = time
         self._budget += self.params.rrt_hz * elapsed
@@ -187,14 +259,19 @@ class RRTExploration:
         return n
 
     def _detect(self, obs: Observation, n_iter: int) -> np.ndarray:
-        """Run every detector; their points in the order global, robot 1, robot 2, ..."""
+        """Run every detector; their points in the order global, robot 1, robot 2, ...
+
+        ``_detected_at`` receives the iteration of each point within this period.
+        """
         assert self.global_tree is not None
         p = self.params
+        trees = [self.global_tree, *self.local_trees]
         found = [self.global_tree.run(obs.merged, obs.spec, n_iter, (0.0, 0.0), p.oob_value)]
         for i, tree in enumerate(self.local_trees):
             grid = self._tree_map(obs, i)
             home = (obs.poses[i].x, obs.poses[i].y)
             found.append(tree.run(grid, obs.spec, n_iter, home, p.oob_value))
+        self._detected_at = np.concatenate([t.detected_at for t in trees])
         return np.concatenate(found)
 
 

@@ -250,8 +250,10 @@ def _nearest_nb(vertices, n_static, n, index, x, y):
 
 @numba.njit(cache=True)
 def _grow_nb(vertices, parents, n, n_static, index, samples, grid, geo, oob, eta, local, home,
-             detections):
+             detections, detected_at):
     """Run one RRT iteration per sample; see :meth:`RRTDetector.run` for the meaning.
+
+    ``detected_at[k]`` receives the iteration (sample index) of detection ``k``.
 
     Returns:
         ``(n, n_static, n_detections)`` after the iterations.
@@ -273,6 +275,7 @@ def _grow_nb(vertices, parents, n, n_static, index, samples, grid, geo, oob, eta
         if code == FRONTIER:
             detections[n_det, 0] = px
             detections[n_det, 1] = py
+            detected_at[n_det] = s
             n_det += 1
             if local:  # clear the tree and restart at the robot
                 vertices[0, 0] = home[0]
@@ -320,6 +323,7 @@ class RRTDetector:
         self._geo = np.zeros(3)
         self.iterations = 0
         self.resets = 0
+        self.detected_at = np.zeros(0, dtype=np.int64)  # iteration of each point of the last run
 
     @property
     def vertices(self) -> np.ndarray:
@@ -348,21 +352,25 @@ class RRTDetector:
             oob_value: value read outside the grid.
 
         Returns:
-            (k, 2) float64 frontier points [m], in detection order.
+            (k, 2) float64 frontier points [m], in detection order; ``detected_at`` then holds
+            the iteration (0 .. n_iter - 1) at which each was found.
         """
         if n_iter <= 0:
+            self.detected_at = np.zeros(0, dtype=np.int64)
             return np.zeros((0, 2))
         samples = self._samples(n_iter)
         self._reserve(self._n + n_iter)
         detections = np.empty((n_iter, 2))
+        detected_at = np.empty(n_iter, dtype=np.int64)
         if self._geo_of is not spec:
             self._geo = np.array([spec.origin_x, spec.origin_y, spec.resolution])
             self._geo_of = spec
         n, n_static, n_det = _grow_nb(
             self._vertices, self._parents, self._n, self._n_static, self._index, samples,
             np.ascontiguousarray(grid), self._geo, int(oob_value), self.eta, self.local,
-            np.array(home, dtype=float), detections,
+            np.array(home, dtype=float), detections, detected_at,
         )
+        self.detected_at = detected_at[:n_det]
         if self.local:
             self.resets += int(n_det)
         self._n, self._n_static = int(n), int(n_static)
