@@ -1,0 +1,58 @@
+"""Periodic activities fire at the first step at or after each multiple of their period."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from mrexplore.errors import InputError
+from mrexplore.sim.schedule import Periodic
+
+
+def firings(period: float, dt: float = 0.1, until: float = 6.0, phase: float = 0.0) -> list[float]:
+    clock = Periodic(period, "x", phase)
+    steps = round(until / dt)
+    return [round(k * dt, 6) for k in range(steps + 1) if clock.due(k * dt)]
+
+
+def test_a_period_that_is_a_multiple_of_the_step_fires_on_it():
+    assert firings(2.0) == [0.0, 2.0, 4.0, 6.0]
+    assert firings(0.5, until=2.0) == [0.0, 0.5, 1.0, 1.5, 2.0]
+
+
+def test_a_period_that_is_not_a_multiple_of_the_step_is_not_rounded():
+    # CFE's 1.35 s: 0, 1.35 -> 1.4, 2.7, 4.05 -> 4.1, 5.4; on average every 1.35 s, not 1.4 s
+    assert firings(1.35) == [0.0, 1.4, 2.7, 4.1, 5.4]
+    many = firings(1.35, until=1350.0)
+    assert len(many) == 1001  # k = 0..1000
+
+
+def test_a_period_shorter_than_the_step_fires_once_per_step():
+    assert firings(0.04, until=0.3) == [0.0, 0.1, 0.2, 0.3]
+
+
+def test_a_phase_delays_the_first_firing():
+    assert firings(1.0, until=3.0, phase=0.25) == [0.3, 1.3, 2.3]
+
+
+@pytest.mark.parametrize("period", [0.0, -1.0, float("nan"), float("inf")])
+def test_a_period_that_is_not_positive_is_refused(period):
+    with pytest.raises(InputError, match="positive period"):
+        Periodic(period, "sim.merge_hz")
+
+
+def test_jittered_intervals_have_the_asked_spread_and_the_same_seed_repeats():
+    def times(seed):
+        clock = Periodic(1.0, "x", jitter=0.1, rng=np.random.default_rng(seed))
+        return [k * 0.01 for k in range(100001) if clock.due(k * 0.01)]
+
+    first = times(5)
+    gaps = np.diff(first)
+    assert gaps.mean() == pytest.approx(1.0, abs=0.01)
+    assert gaps.std() == pytest.approx(0.1, abs=0.01)  # the 0.01 s step adds ~0.003
+    assert times(5) == first and times(6) != first
+
+
+def test_no_jitter_without_a_generator():
+    with pytest.raises(ValueError, match="generator"):
+        Periodic(1.0, "x", jitter=0.1)
