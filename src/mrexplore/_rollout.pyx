@@ -6,7 +6,9 @@ the local costmap's obstacle update and inflation.
 Each function restates one piece of ROS navigation (base_local_planner, costmap_2d) closely, in the
 same arithmetic order, so that the same inputs give the same choices; the slow twins in
 ``tests/reference.py`` check them on seeded random scenes. The public wrapper with docstrings is
-:mod:`mrexplore.local_planner`.
+:mod:`mrexplore.robot.local_planner`. The hot kernels have a fast path that skips work which cannot
+change the result (``create_trajectories``, ``inflate``, ``target_distance``, ``plan_seeds``) and
+an exact path (``exact=True``, ``inflate_exact``) that tests and benchmarks hold it against.
 
 Grids are ``(rows, cols) = (my, mx)`` in costmap_2d terms; a world point maps to a cell like
 ``Costmap2D::worldToMap``: refused left of / below the origin, then truncated, then bounds-checked.
@@ -16,7 +18,7 @@ Cost values are costmap_2d's: 0 free ... 252 inflated, 253 inscribed, 254 lethal
 import numpy as np
 
 cimport numpy as cnp
-from libc.math cimport INFINITY, ceil, cos, fabs, sin, sqrt
+from libc.math cimport INFINITY, NAN, ceil, cos, fabs, hypot, sin, sqrt
 from libcpp.vector cimport vector
 
 cnp.import_array()
@@ -28,8 +30,13 @@ cdef unsigned char FREE = 0
 # or goal distance grid marks as obstacle or unreachable
 cdef double COST_COLLISION = -1.0
 cdef double COST_IMPOSSIBLE = -2.0
+# finish_points: the trajectory's cost cannot win against the best so far (it may be illegal too)
+cdef double NOT_CHOSEN = -4.0
 # the "no heading distance yet" value of createTrajectories (DBL_MAX)
 cdef double DBL_MAX_ = 1.7976931348623157e308
+# footprints with more corners go the original way (each edge maps both of its corners)
+cdef enum:
+    MAX_CORNERS = 64
 
 
 cdef struct Grid:
@@ -41,9 +48,10 @@ cdef struct Grid:
     double ox
     double oy
     double res
-    # optional (NULL): per cell, the largest cost within +-box cells (255 near the border), an
-    # upper bound of the footprint outline's cost there (see generate)
-    const unsigned char* box_max
+    # optional (NULL): per cell, an upper bound of the footprint outline's cost with the robot's
+    # centre in that cell, at any yaw; >= LETHAL where the outline may meet a lethal or unknown
+    # cell or leave the grid (see finish_points)
+    const unsigned char* bound
 
 
 cdef struct Footprint:
@@ -130,8 +138,38 @@ cdef double footprint_cost_c(const Grid* g, const Footprint* fp, double x, doubl
                              double th) noexcept nogil:
     """WorldModel::footprintCost + CostmapModel::footprintCost: the outline's worst cell.
 
-    -1 lethal on the outline, -2 unknown on it, -3 centre or a corner off the grid.
+    -1 lethal on the outline, -2 unknown on it, -3 centre or a corner off the grid. Each corner
+    is mapped once (the original maps it for both of its edges, with the same result), but an
+    edge's corners are checked in the original's order, so the first failure is the same.
     """
+    cdef int cx, cy, i, j, k = fp.k
+    cdef int mx[MAX_CORNERS]
+    cdef int my[MAX_CORNERS]
+    cdef bint ok[MAX_CORNERS]
+    cdef double cos_th = cos(th), sin_th = sin(th), lc, fc = 0.0, px, py
+    if k > MAX_CORNERS:
+        return footprint_cost_edges(g, fp, x, y, th)
+    if not world_to_map(g, x, y, &cx, &cy):
+        return -3.0
+    for i in range(k):
+        px = x + (fp.xy[2 * i] * cos_th - fp.xy[2 * i + 1] * sin_th)
+        py = y + (fp.xy[2 * i] * sin_th + fp.xy[2 * i + 1] * cos_th)
+        ok[i] = world_to_map(g, px, py, &mx[i], &my[i])
+    for i in range(k):
+        j = i + 1 if i + 1 < k else 0  # the last edge closes the polygon
+        if not ok[i] or not ok[j]:
+            return -3.0
+        lc = line_cost(g, mx[i], mx[j], my[i], my[j])
+        if lc > fc:
+            fc = lc
+        if lc < 0:
+            return lc
+    return fc
+
+
+cdef double footprint_cost_edges(const Grid* g, const Footprint* fp, double x, double y,
+                                 double th) noexcept nogil:
+    """footprint_cost_c as the original loops, both corners of each edge mapped per edge."""
     cdef int cx, cy, x0, y0, x1, y1, i, j
     cdef double cos_th = cos(th), sin_th = sin(th), lc, fc = 0.0, px0, py0, px1, py1
     if not world_to_map(g, x, y, &cx, &cy):
@@ -198,15 +236,10 @@ cdef void generate(const Grid* g, const Footprint* fp, const Rollout* r, double 
         if not world_to_map(g, x_i, y_i, &cx, &cy):
             t.cost = COST_COLLISION
             return
-        # Shortcut, same result: if no cell within the footprint's box is lethal or unknown and
-        # none costs more than occ so far, the outline is legal and cannot raise occ: skip its walk.
-        if g.box_max == NULL or g.box_max[cy * g.nx + cx] >= LETHAL or g.box_max[cy * g.nx + cx] > occ:
-            fc = footprint_cost_c(g, fp, x_i, y_i, th_i)
-            if fc < 0:
-                t.cost = COST_COLLISION
-                return
-        else:
-            fc = 0.0
+        fc = footprint_cost_c(g, fp, x_i, y_i, th_i)
+        if fc < 0:
+            t.cost = COST_COLLISION
+            return
         cell = g.cost[cy * g.nx + cx]
         if fc > occ:
             occ = fc
@@ -240,7 +273,7 @@ cdef void setup(Grid* g, Footprint* fp, Rollout* r, const unsigned char[:, ::1] 
     g.ox = origin_x
     g.oy = origin_y
     g.res = resolution
-    g.box_max = NULL
+    g.bound = NULL
     fp.xy = &footprint[0, 0]
     fp.k = footprint.shape[0]
     r.acc_x = scoring[0]
@@ -266,7 +299,7 @@ def footprint_cost(const unsigned char[:, ::1] cost, double origin_x, double ori
     g.ox = origin_x
     g.oy = origin_y
     g.res = resolution
-    g.box_max = NULL
+    g.bound = NULL
     fp.xy = &footprint[0, 0]
     fp.k = footprint.shape[0]
     return footprint_cost_c(&g, &fp, x, y, th)
@@ -288,6 +321,164 @@ def score_trajectory(const unsigned char[:, ::1] cost, const double[:, ::1] path
     return t.cost, t.end_x, t.end_y, t.end_th
 
 
+cdef struct Point:
+    double x
+    double y
+    double th
+    int cell  # my * nx + mx of the centre
+
+
+cdef struct Centres:
+    # pass 1 of a lazy rollout: what generate reads at the centre cells, no outline walked yet
+    int n  # points (num_steps)
+    double occ  # the largest centre cost: a lower bound of generate's occ
+    double path_dist  # at the last point
+    double goal_dist
+
+
+cdef struct Trig:
+    # cos and sin of a rollout's headings: they depend on the start, vth_samp and the step count
+    # only (not on vx_samp), so the forward samples of one vth_samp mostly share them
+    double vth_samp
+    int steps
+    int filled  # valid entries
+    int cap
+    double* cos_th
+    double* sin_th
+
+
+cdef bint rollout_centres(const Grid* g, const Rollout* r, double x, double y, double th,
+                          double vx, double vth, double vx_samp, double vth_samp,
+                          vector[Point]* pts, Centres* c, double best, bint ties_win,
+                          Trig* tc) noexcept nogil:
+    """generate's points, centre cells and distances without the footprint walks. False if the
+    trajectory is illegal for a reason found at a centre (off the grid, impossible cell), or if
+    it cannot win against ``best`` (< 0: none yet; ``ties_win`` as in finish_points): its cost is
+    at least ``occdist * occ`` (the distance terms are >= 0 and rounding is monotone), and occ
+    only grows along the rollout.
+
+    Legality does not depend on the order in which points are checked, so finding an illegal
+    centre before an illegal outline gives the same verdict (the cost *code* may differ, -2
+    instead of -1: only :func:`create_trajectories` uses this, and it reads only ``cost >= 0``).
+    """
+    cdef double vmag = fabs(vx_samp), a, b, dt, cell, cs, sn
+    cdef double x_i = x, y_i = y, th_i = th, vx_i = vx, vth_i = vth
+    cdef int num_steps, i, cx, cy, n
+    a = (vmag * r.sim_time) / r.sim_granularity
+    b = fabs(vth_samp) / r.angular_sim_granularity
+    num_steps = <int>((a if a > b else b) + 0.5)
+    if num_steps == 0:
+        num_steps = 1
+    dt = r.sim_time / num_steps
+    if <int>pts.size() < num_steps:
+        pts.resize(num_steps)
+    if tc != NULL and (tc.steps != num_steps or tc.vth_samp != vth_samp):
+        tc.steps = num_steps
+        tc.vth_samp = vth_samp
+        tc.filled = 0
+    if tc != NULL and num_steps > tc.cap:
+        tc = NULL
+    c.n = num_steps
+    c.occ = 0.0
+    for i in range(num_steps):  # the poses first: cheap, and the last one decides most samples
+        pts[0][i].x = x_i
+        pts[0][i].y = y_i
+        pts[0][i].th = th_i
+        vx_i = new_velocity(vx_samp, vx_i, r.acc_x, dt)
+        vth_i = new_velocity(vth_samp, vth_i, r.acc_th, dt)
+        if tc != NULL and i < tc.filled:
+            cs = tc.cos_th[i]
+            sn = tc.sin_th[i]
+        else:
+            cs = cos(th_i)
+            sn = sin(th_i)
+            if tc != NULL:
+                tc.cos_th[i] = cs
+                tc.sin_th[i] = sn
+                tc.filled = i + 1
+        x_i = x_i + (vx_i * cs) * dt
+        y_i = y_i + (vx_i * sn) * dt
+        th_i = th_i + vth_i * dt
+    # the cost's distance terms are the last point's, and its centre cost is part of occ: a
+    # lower bound of the cost before any other cell is read
+    if not world_to_map(g, pts[0][num_steps - 1].x, pts[0][num_steps - 1].y, &cx, &cy):
+        return False
+    n = cy * g.nx + cx
+    c.path_dist = g.path[n]
+    c.goal_dist = g.goal[n]
+    if r.impossible <= c.goal_dist or r.impossible <= c.path_dist:
+        return False
+    if best >= 0 and _loses(centres_cost(r, c, g.cost[n]), best, ties_win):
+        return False
+    for i in range(num_steps):
+        if not world_to_map(g, pts[0][i].x, pts[0][i].y, &cx, &cy):
+            return False
+        n = cy * g.nx + cx
+        pts[0][i].cell = n
+        cell = g.cost[n]
+        if cell > c.occ:
+            c.occ = cell
+            if best >= 0 and _loses(r.occdist * c.occ, best, ties_win):
+                return False
+        if r.impossible <= g.goal[n] or r.impossible <= g.path[n]:
+            return False
+    return True
+
+
+cdef inline bint _loses(double lower_bound, double best, bint ties_win) noexcept nogil:
+    """A cost of at least ``lower_bound`` cannot be chosen over ``best``."""
+    return lower_bound > best or (lower_bound == best and not ties_win)
+
+
+cdef inline double centres_cost(const Rollout* r, const Centres* c, double occ) noexcept nogil:
+    """generate's cost with ``occ``, in its arithmetic order (monotone in ``occ``)."""
+    return r.pdist * c.path_dist + c.goal_dist * r.gdist + r.occdist * occ
+
+
+cdef double finish_points(const Grid* g, const Footprint* fp, const Rollout* r,
+                          const vector[Point]* pts, const Centres* c, double* first_fc,
+                          double best, bint ties_win) noexcept nogil:
+    """Pass 2: generate's cost of a trajectory whose centres passed (-1 if an outline collides),
+    or ``NOT_CHOSEN`` once its cost is known to lose against ``best`` (< 0: none yet) under the
+    caller's rule (``ties_win``: a cost equal to ``best`` wins).
+
+    An outline is walked only where it can matter: where ``g.bound`` (NULL: everywhere) says it
+    may be illegal or exceed the occ found so far. occ is a maximum and legality holds for all
+    points or not, so the order of points does not change the result: the first point (shared
+    by every trajectory of one sampling, walked once: ``first_fc``, NaN until then), then from
+    the last point back, where trajectories that close in on an obstacle cost most, so that occ
+    rises early and the remaining bounds fall below it.
+    """
+    cdef double occ = c.occ, fc, lo
+    cdef int i, k
+    cdef unsigned char b
+    for k in range(c.n):
+        i = 0 if k == 0 else c.n - k
+        if g.bound != NULL:
+            b = g.bound[pts[0][i].cell]
+            if b < LETHAL and b <= occ:
+                continue
+        fc = _outline(g, fp, pts, i, first_fc)
+        if fc < 0:
+            return COST_COLLISION
+        if fc > occ:
+            occ = fc
+            if best >= 0:
+                lo = centres_cost(r, c, occ)
+                if _loses(lo, best, ties_win):
+                    return NOT_CHOSEN
+    return centres_cost(r, c, occ)
+
+
+cdef inline double _outline(const Grid* g, const Footprint* fp, const vector[Point]* pts, int i,
+                            double* first_fc) noexcept nogil:
+    if i == 0:
+        if first_fc[0] != first_fc[0]:
+            first_fc[0] = footprint_cost_c(g, fp, pts[0][0].x, pts[0][0].y, pts[0][0].th)
+        return first_fc[0]
+    return footprint_cost_c(g, fp, pts[0][i].x, pts[0][i].y, pts[0][i].th)
+
+
 def create_trajectories(const unsigned char[:, ::1] cost, const double[:, ::1] path_dist,
                         const double[:, ::1] goal_dist, double origin_x, double origin_y,
                         double resolution, const double[:, ::1] footprint, tuple scoring,
@@ -295,12 +486,19 @@ def create_trajectories(const unsigned char[:, ::1] cost, const double[:, ::1] p
                         double max_vel_x, double min_vel_theta, double max_vel_theta,
                         int vx_samples, int vtheta_samples, double min_in_place_vel_theta,
                         double heading_lookahead, bint escaping, bint stuck_left,
-                        bint stuck_right, const unsigned char[:, ::1] box_max=None):
+                        bint stuck_right, const unsigned char[:, ::1] bound=None,
+                        bint exact=False):
     """The sampling part of TrajectoryPlanner::createTrajectories (non-holonomic): the forward
     samples (unless escaping), then the in-place rotations with the heading rule.
 
-    ``box_max`` (optional, from :func:`box_max` with a box that holds the footprint): lets a
-    rollout point skip the outline walk where it cannot change the result.
+    The fast path (default) gives the same choice as ``exact=True`` (every trajectory rolled out
+    by ``generate``, every outline walked), with less work: a trajectory's poses are integrated
+    first and its last cell read (the cost's distance terms), then its centre cells (pass 1,
+    :func:`rollout_centres`); its outlines are walked (pass 2, :func:`finish_points`) only if,
+    with the centre costs as a lower bound of occ, it could still beat the best so far, and only
+    at points where ``bound`` (an upper bound of the outline cost per cell, e.g. :func:`box_max`
+    with a box that holds the footprint, or :func:`inflate`'s) says the outline may be illegal
+    or raise occ. Forward samples of one vtheta share their headings' cos and sin.
 
     Returns:
         ``(xv, thv, cost)`` of the best trajectory; ``cost < 0`` when none is legal.
@@ -309,13 +507,33 @@ def create_trajectories(const unsigned char[:, ::1] cost, const double[:, ::1] p
     cdef Footprint fp
     cdef Rollout r
     cdef Traj best, comp
-    cdef double dvx, dvth, vx_samp, vth_samp, lim, heading_dist, x_r, y_r, ahead
-    cdef int i, j, cx, cy
+    cdef Centres cen
+    cdef vector[Point] pts
+    cdef double dvx, dvth, vx_samp, vth_samp, lim, heading_dist, x_r, y_r, ahead, c, first_fc
+    cdef int i, j, cx, cy, cap
+    cdef bint turn
+    cdef vector[Trig] trig
+    cdef vector[double] trig_values
     setup(&g, &fp, &r, cost, path_dist, goal_dist, origin_x, origin_y, resolution, footprint,
           scoring)
-    if box_max is not None:
-        g.box_max = &box_max[0, 0]
+    if bound is not None:
+        g.bound = &bound[0, 0]
     with nogil:
+        # the forward samples' step counts: |vth_samp| stays within the theta window (rounding
+        # aside: a longer rollout goes without the cache)
+        cap = <int>(max(fabs(min_vel_theta), fabs(max_vel_theta)) / r.angular_sim_granularity
+                    + max(fabs(min_vel_x), fabs(max_vel_x)) * r.sim_time / r.sim_granularity) + 2
+        if not 0 < cap <= 100000:  # absurd settings: no cache rather than a huge one
+            cap = 0
+        trig.resize(vtheta_samples if vtheta_samples > 0 else 0)
+        trig_values.resize(2 * cap * trig.size() + 1)
+        for j in range(<int>trig.size()):
+            trig[j].steps = -1
+            trig[j].filled = 0
+            trig[j].cap = cap
+            trig[j].cos_th = &trig_values[2 * j * cap]
+            trig[j].sin_th = &trig_values[(2 * j + 1) * cap]
+        first_fc = NAN
         dvx = (max_vel_x - min_vel_x) / (vx_samples - 1)
         dvth = (max_vel_theta - min_vel_theta) / (vtheta_samples - 1)
         vx_samp = min_vel_x
@@ -324,15 +542,24 @@ def create_trajectories(const unsigned char[:, ::1] cost, const double[:, ::1] p
         best.thv = 0.0
         if not escaping:
             for i in range(vx_samples):
-                generate(&g, &fp, &r, x, y, th, vx, vth, vx_samp, 0.0, &comp)
-                if comp.cost >= 0 and (comp.cost < best.cost or best.cost < 0):
-                    best = comp
-                vth_samp = min_vel_theta
-                for j in range(vtheta_samples - 1):
-                    generate(&g, &fp, &r, x, y, th, vx, vth, vx_samp, vth_samp, &comp)
-                    if comp.cost >= 0 and (comp.cost < best.cost or best.cost < 0):
-                        best = comp
-                    vth_samp += dvth
+                vth_samp = 0.0
+                for j in range(vtheta_samples):
+                    if exact:
+                        generate(&g, &fp, &r, x, y, th, vx, vth, vx_samp, vth_samp, &comp)
+                        c = comp.cost
+                    elif not rollout_centres(&g, &r, x, y, th, vx, vth, vx_samp, vth_samp, &pts,
+                                             &cen, best.cost, False, &trig[j]):
+                        c = COST_COLLISION
+                    elif best.cost >= 0 and not centres_cost(&r, &cen, cen.occ) < best.cost:
+                        c = NOT_CHOSEN  # its cost is at least this bound
+                    else:
+                        c = finish_points(&g, &fp, &r, &pts, &cen, &first_fc, best.cost, False)
+                    if c >= 0 and (c < best.cost or best.cost < 0):
+                        best.cost = c
+                        best.xv = vx_samp
+                        best.thv = vth_samp
+                    # theta 0 first, then min_vel_theta upwards (accumulated like the original)
+                    vth_samp = min_vel_theta if j == 0 else vth_samp + dvth
                 vx_samp += dvx
         vth_samp = min_vel_theta
         heading_dist = DBL_MAX_
@@ -341,20 +568,34 @@ def create_trajectories(const unsigned char[:, ::1] cost, const double[:, ::1] p
                 lim = vth_samp if vth_samp > min_in_place_vel_theta else min_in_place_vel_theta
             else:
                 lim = vth_samp if vth_samp < -min_in_place_vel_theta else -min_in_place_vel_theta
-            generate(&g, &fp, &r, x, y, th, vx, vth, 0.0, lim, &comp)
+            if exact:
+                generate(&g, &fp, &r, x, y, th, vx, vth, 0.0, lim, &comp)
+                c = comp.cost
+            elif not rollout_centres(&g, &r, x, y, th, vx, vth, 0.0, lim, &pts, &cen, best.cost,
+                                     True, NULL):
+                c = COST_COLLISION
+            else:
+                comp.end_x = pts[cen.n - 1].x
+                comp.end_y = pts[cen.n - 1].y
+                comp.end_th = pts[cen.n - 1].th
+                c = 0.0  # decided below, after the rules that do not need the cost
             # best.yv != 0 never holds for a non-holonomic robot
-            if (comp.cost >= 0 and (comp.cost <= best.cost or best.cost < 0)
-                    and (vth_samp > dvth or vth_samp < -1 * dvth)):
+            if c >= 0 and (vth_samp > dvth or vth_samp < -1 * dvth):
                 x_r = comp.end_x + heading_lookahead * cos(comp.end_th)
                 y_r = comp.end_y + heading_lookahead * sin(comp.end_th)
-                if world_to_map(&g, x_r, y_r, &cx, &cy):
+                turn = (vth_samp < 0 and not stuck_left) or (vth_samp > 0 and not stuck_right)
+                if turn and world_to_map(&g, x_r, y_r, &cx, &cy):
                     ahead = g.goal[cy * g.nx + cx]
                     if ahead < heading_dist:
-                        if vth_samp < 0 and not stuck_left:
-                            best = comp
-                            heading_dist = ahead
-                        elif vth_samp > 0 and not stuck_right:
-                            best = comp
+                        if not exact:
+                            if best.cost >= 0 and centres_cost(&r, &cen, cen.occ) > best.cost:
+                                c = NOT_CHOSEN
+                            else:
+                                c = finish_points(&g, &fp, &r, &pts, &cen, &first_fc, best.cost, True)
+                        if c >= 0 and (c <= best.cost or best.cost < 0):
+                            best.cost = c
+                            best.xv = 0.0
+                            best.thv = lim
                             heading_dist = ahead
             vth_samp += dvth
     return best.xv, best.thv, best.cost
@@ -364,49 +605,161 @@ def target_distance(const unsigned char[:, ::1] cost, const unsigned char[:, ::1
                     const cnp.int64_t[:, ::1] seeds, double[:, ::1] out):
     """MapGrid::computeTargetDistance from ``seeds`` (k, 2) cells ``(row, col)``: 4-connected
     breadth-first distance [cells]; lethal, inscribed and unknown cells outside the robot get
-    ``rows * cols`` (obstacleCosts), cells never reached ``rows * cols + 1`` (unreachable)."""
-    cdef int ny = cost.shape[0], nx = cost.shape[1], k = seeds.shape[0], i, cxy, cx, cy, n, nb
-    cdef double obstacle = <double>(nx * ny), unreachable = <double>(nx * ny + 1)
+    ``rows * cols`` (obstacleCosts), cells never reached ``rows * cols + 1`` (unreachable).
+
+    With unit steps the values do not depend on the order in which cells are expanded (a cell's
+    distance is its shortest path's length, an obstacle is valued once a reached cell touches
+    it), so the search runs on a padded copy whose border is never entered: no edge tests.
+    """
+    cdef int ny = cost.shape[0], nx = cost.shape[1], k = seeds.shape[0], i, r, c, n, w = nx + 2
+    cdef int head = 0, tail = 0, cxy, nb, j, here
+    # distances in int (exact, half the memory of doubles) until the end, codes below 0:
+    # UNSEEN free, BLOCKED unseen (lethal / inscribed / unknown, not under the robot), OBSTACLE
+    # a blocked cell that a reached cell touched, BORDER the padding
+    cdef int UNSEEN = -1, OBSTACLE = -2, BORDER = -3, BLOCKED = -4
+    cdef vector[int] work
     cdef vector[int] queue
-    cdef vector[unsigned char] mark
-    cdef size_t head = 0
-    cdef unsigned char c
     cdef int offs[4]
+    cdef unsigned char v
+    offs[0] = -1
+    offs[1] = 1
+    offs[2] = -w
+    offs[3] = w
     with nogil:
-        mark.assign(nx * ny, 0)
-        for i in range(nx * ny):
-            (&out[0, 0])[i] = unreachable
-        queue.reserve(nx * ny + k)
+        work.assign(w * (ny + 2), BORDER)
+        queue.resize(nx * ny + k)
+        for r in range(ny):
+            for c in range(nx):
+                v = cost[r, c]
+                work[(r + 1) * w + c + 1] = BLOCKED if (not within_robot[r, c] and (
+                    v == LETHAL or v == LETHAL - 1 or v == NO_INFORMATION)) else UNSEEN
         for i in range(k):
-            n = <int>(seeds[i, 0] * nx + seeds[i, 1])
-            (&out[0, 0])[n] = 0.0
-            mark[n] = 1
-            queue.push_back(n)
-        while head < queue.size():
+            n = <int>((seeds[i, 0] + 1) * w + seeds[i, 1] + 1)
+            work[n] = 0
+            queue[tail] = n
+            tail += 1
+        while head < tail:
             cxy = queue[head]
             head += 1
-            cx = cxy % nx
-            cy = cxy // nx
-            # neighbour order of the original: left, right, down, up
-            offs[0] = -1 if cx > 0 else 0
-            offs[1] = 1 if cx < nx - 1 else 0
-            offs[2] = -nx if cy > 0 else 0
-            offs[3] = nx if cy < ny - 1 else 0
-            for i in range(4):
-                if offs[i] == 0:
-                    continue
-                nb = cxy + offs[i]
-                if mark[nb]:
-                    continue
-                mark[nb] = 1
-                c = (&cost[0, 0])[nb]
-                if not (&within_robot[0, 0])[nb] and (c == LETHAL or c == LETHAL - 1
-                                                     or c == NO_INFORMATION):
-                    (&out[0, 0])[nb] = obstacle
-                    continue
-                if (&out[0, 0])[cxy] + 1 < (&out[0, 0])[nb]:
-                    (&out[0, 0])[nb] = (&out[0, 0])[cxy] + 1
-                queue.push_back(nb)
+            here = work[cxy] + 1
+            for j in range(4):
+                nb = cxy + offs[j]
+                if work[nb] == UNSEEN:
+                    work[nb] = here
+                    queue[tail] = nb
+                    tail += 1
+                elif work[nb] == BLOCKED:
+                    work[nb] = OBSTACLE
+        for r in range(ny):
+            for c in range(nx):
+                n = work[(r + 1) * w + c + 1]
+                out[r, c] = <double>n if n >= 0 else (
+                    <double>(nx * ny) if n == OBSTACLE else <double>(nx * ny + 1))
+
+
+def plan_seeds(const double[:, ::1] points, double resolution, double origin_x, double origin_y,
+               int rows, int cols):
+    """The map-grid seeds of a plan window: MapGrid::adjustPlanResolution's points (``points``
+    (n, 2) [m], with points added so that consecutive ones are at most ``resolution`` apart, in
+    ``local_planner.densify``'s arithmetic), mapped to cells like worldToMap, and the first run of
+    them that lies in the ``rows`` x ``cols`` window.
+
+    Returns:
+        int64 (k, 2) cells ``(row, col)``, in plan order (k = 0: no point in the window).
+    """
+    cdef int n = points.shape[0], i, j, steps, mx, my
+    cdef bint dense = False, started = False, inside
+    cdef double dx, dy, gap, px, py, ddx, ddy
+    cdef vector[cnp.int64_t] cells
+    with nogil:
+        for i in range(n - 1):  # does any gap need points? (else the plan is used as it is)
+            dx = points[i + 1, 0] - points[i, 0]
+            dy = points[i + 1, 1] - points[i, 1]
+            gap = hypot(dx, dy)
+            if gap * gap > resolution * resolution and ceil(gap / resolution) != 1:
+                dense = True
+                break
+        for i in range(n):
+            if i < n - 1 and dense:
+                dx = points[i + 1, 0] - points[i, 0]
+                dy = points[i + 1, 1] - points[i, 1]
+                gap = hypot(dx, dy)
+                steps = <int>ceil(gap / resolution) if gap * gap > resolution * resolution else 1
+            else:
+                steps = 1
+            ddx = dx / steps if dense and i < n - 1 else 0.0
+            ddy = dy / steps if dense and i < n - 1 else 0.0
+            for j in range(steps):
+                if dense and i < n - 1:
+                    px = points[i, 0] + j * ddx
+                    py = points[i, 1] + j * ddy
+                else:
+                    px = points[i, 0]
+                    py = points[i, 1]
+                inside = px >= origin_x and py >= origin_y
+                if inside:
+                    mx = <int>((px - origin_x) / resolution)
+                    my = <int>((py - origin_y) / resolution)
+                    inside = mx < cols and my < rows
+                if inside:
+                    started = True
+                    cells.push_back(my)
+                    cells.push_back(mx)
+                elif started:
+                    break
+            if started and not inside:
+                break
+    out = np.empty((cells.size() // 2, 2), dtype=np.int64)
+    cdef cnp.int64_t[:, ::1] o = out
+    for i in range(<int>(cells.size() // 2)):
+        o[i, 0] = cells[2 * i]
+        o[i, 1] = cells[2 * i + 1]
+    return out
+
+
+def fill_polygon(unsigned char[:, ::1] grid, const cnp.int64_t[:, ::1] corners, unsigned char value):
+    """``grid[polygon_cells(...)] = value`` without the mask: the cells of
+    :func:`polygon_cells` for ``corners`` (k, 2) cells ``(mx, my)`` set to ``value``."""
+    cdef int rows = grid.shape[0], cols = grid.shape[1], x, y
+    cdef vector[int] lo, hi
+    _polygon_columns(rows, cols, corners, &lo, &hi)
+    for x in range(cols):
+        for y in range(lo[x], hi[x] + 1):
+            grid[y, x] = value
+
+
+cdef void _polygon_columns(int rows, int cols, const cnp.int64_t[:, ::1] corners, vector[int]* lo,
+                           vector[int]* hi) noexcept:
+    """Per column, the lowest and highest outline cell (lo > hi: none), as polygon_cells walks."""
+    cdef int k = corners.shape[0], i, j, x, y, x0, y0, x1, y1, deltax, deltay
+    cdef int xinc1, xinc2, yinc1, yinc2, den, num, numadd, numpixels, cur
+    lo.assign(cols, rows)
+    hi.assign(cols, -1)
+    for i in range(k):
+        j = i + 1 if i + 1 < k else 0
+        x0, y0, x1, y1 = corners[i, 0], corners[i, 1], corners[j, 0], corners[j, 1]
+        deltax = abs(x1 - x0)
+        deltay = abs(y1 - y0)
+        x, y = x0, y0
+        xinc1 = xinc2 = 1 if x1 >= x0 else -1
+        yinc1 = yinc2 = 1 if y1 >= y0 else -1
+        if deltax >= deltay:
+            xinc1, yinc2, den, num, numadd, numpixels = 0, 0, deltax, deltax // 2, deltay, deltax
+        else:
+            xinc2, yinc1, den, num, numadd, numpixels = 0, 0, deltay, deltay // 2, deltax, deltay
+        for cur in range(numpixels + 1):
+            if 0 <= x < cols and 0 <= y < rows:
+                if y < lo[0][x]:
+                    lo[0][x] = y
+                if y > hi[0][x]:
+                    hi[0][x] = y
+            num += numadd
+            if num >= den:
+                num -= den
+                x += xinc1
+                y += yinc1
+            x += xinc2
+            y += yinc2
 
 
 cdef void _edt_1d(const double* f, double* d, int n, int* v, double* z) noexcept nogil:
@@ -435,10 +788,104 @@ cdef void _edt_1d(const double* f, double* d, int n, int* v, double* z) noexcept
 
 
 def inflate(const unsigned char[:, ::1] obstacles, const unsigned char[::1] cost_by_d2,
-            unsigned char[:, ::1] out):
+            unsigned char[:, ::1] out, const unsigned char[::1] bound_by_d2=None, int margin=0,
+            unsigned char[:, ::1] bound=None):
     """InflationLayer::updateCosts over a whole grid: ``out`` = max(obstacles, inflation), the
     inflation cost read from ``cost_by_d2`` by the squared cell distance [cells^2] to the nearest
-    lethal cell (0 beyond the table)."""
+    lethal cell (0 beyond the table).
+
+    With ``bound`` (same shape), also ``bound`` = ``bound_by_d2[d2]`` (0 beyond that table), and
+    255 within ``margin`` cells of the grid's edge: the local costmap's outline bound.
+
+    Exact squared Euclidean distances: per row the distance to the nearest lethal cell of the
+    row, then per column the lower envelope of parabolas (Felzenszwalb & Huttenlocher 2012) over
+    the rows whose row distance can still give a distance inside the tables; others cannot, so the
+    distances that matter are exact and the rest are at least the tables' length.
+    """
+    cdef int ny = obstacles.shape[0], nx = obstacles.shape[1], r, c, k, q, last, dist
+    cdef int top = cost_by_d2.shape[0], btop = 0, limit, n_sites, far
+    cdef double s
+    cdef vector[int] horiz, site, fsite
+    cdef vector[double] z
+    cdef vector[int] d2
+    cdef unsigned char o, inf_cost
+    cdef const unsigned char* obs = &obstacles[0, 0]
+    cdef unsigned char* dst = &out[0, 0]
+    cdef unsigned char* bnd = NULL
+    if bound is not None:
+        bnd = &bound[0, 0]
+        btop = bound_by_d2.shape[0]
+    limit = top if top > btop else btop  # d2 >= limit reads 0 from both tables
+    far = nx + ny + 1  # "no lethal cell in this row": far * far > any grid distance
+    with nogil:
+        horiz.resize(nx * ny)
+        d2.resize(nx * ny)
+        site.resize(ny)
+        fsite.resize(ny)
+        z.resize(ny + 1)
+        for r in range(ny):  # 1. row distances, two sweeps
+            last = -far
+            for c in range(nx):
+                if obs[r * nx + c] == LETHAL:
+                    last = c
+                horiz[r * nx + c] = c - last
+            last = nx + far
+            for c in range(nx - 1, -1, -1):
+                if obs[r * nx + c] == LETHAL:
+                    last = c
+                if last - c < horiz[r * nx + c]:
+                    horiz[r * nx + c] = last - c
+        for c in range(nx):  # 2. per column, the lower envelope of the useful rows' parabolas
+            n_sites = 0
+            for r in range(ny):
+                dist = horiz[r * nx + c]
+                if dist < far and dist * dist < limit:
+                    site[n_sites] = r
+                    fsite[n_sites] = dist * dist
+                    n_sites += 1
+            if n_sites == 0:
+                for r in range(ny):
+                    d2[r * nx + c] = limit
+                continue
+            k = 0
+            z[0] = -INFINITY
+            z[1] = INFINITY
+            for q in range(1, n_sites):
+                while True:
+                    s = (<double>(fsite[q] + site[q] * site[q]) - <double>(fsite[k] + site[k] * site[k])) \
+                        / (2.0 * site[q] - 2.0 * site[k])
+                    if s <= z[k]:
+                        k -= 1
+                        continue
+                    break
+                k += 1
+                site[k] = site[q]
+                fsite[k] = fsite[q]
+                z[k] = s
+                z[k + 1] = INFINITY
+            k = 0
+            for r in range(ny):
+                while z[k + 1] < r:
+                    k += 1
+                d2[r * nx + c] = (r - site[k]) * (r - site[k]) + fsite[k]
+        for k in range(nx * ny):  # 3. costs (and bounds) by squared distance
+            dist = d2[k]
+            inf_cost = cost_by_d2[dist] if dist < top else 0
+            o = obs[k]
+            dst[k] = o if o > inf_cost else inf_cost
+            if bnd != NULL:
+                bnd[k] = bound_by_d2[dist] if dist < btop else 0
+        if bnd != NULL:
+            for r in range(ny):
+                for c in range(nx):
+                    if r < margin or c < margin or r >= ny - margin or c >= nx - margin:
+                        bnd[r * nx + c] = 255
+
+
+def inflate_exact(const unsigned char[:, ::1] obstacles, const unsigned char[::1] cost_by_d2,
+            unsigned char[:, ::1] out):
+    """:func:`inflate` as it was first written (a plain two-pass distance transform of the whole
+    grid in doubles): the exact path that tests and benchmarks hold the fast one against."""
     cdef int ny = obstacles.shape[0], nx = obstacles.shape[1], r, c, n = nx if nx > ny else ny
     cdef int top = cost_by_d2.shape[0]
     cdef double big = 1e20, d2
@@ -563,40 +1010,7 @@ def polygon_cells(int rows, int cols, const cnp.int64_t[:, ::1] corners):
         bool (rows, cols) mask.
     """
     mask = np.zeros((rows, cols), dtype=np.bool_)
-    cdef cnp.uint8_t[:, ::1] m = mask.view(np.uint8)
-    cdef int k = corners.shape[0], i, j, x, y, x0, y0, x1, y1, deltax, deltay
-    cdef int xinc1, xinc2, yinc1, yinc2, den, num, numadd, numpixels, cur
-    cdef vector[int] lo, hi
-    lo.assign(cols, rows)
-    hi.assign(cols, -1)
-    for i in range(k):
-        j = i + 1 if i + 1 < k else 0
-        x0, y0, x1, y1 = corners[i, 0], corners[i, 1], corners[j, 0], corners[j, 1]
-        deltax = abs(x1 - x0)
-        deltay = abs(y1 - y0)
-        x, y = x0, y0
-        xinc1 = xinc2 = 1 if x1 >= x0 else -1
-        yinc1 = yinc2 = 1 if y1 >= y0 else -1
-        if deltax >= deltay:
-            xinc1, yinc2, den, num, numadd, numpixels = 0, 0, deltax, deltax // 2, deltay, deltax
-        else:
-            xinc2, yinc1, den, num, numadd, numpixels = 0, 0, deltay, deltay // 2, deltax, deltay
-        for cur in range(numpixels + 1):
-            if 0 <= x < cols and 0 <= y < rows:
-                if y < lo[x]:
-                    lo[x] = y
-                if y > hi[x]:
-                    hi[x] = y
-            num += numadd
-            if num >= den:
-                num -= den
-                x += xinc1
-                y += yinc1
-            x += xinc2
-            y += yinc2
-    for x in range(cols):
-        for y in range(lo[x], hi[x] + 1):
-            m[y, x] = 1
+    fill_polygon(mask.view(np.uint8), corners, 1)
     return mask
 
 

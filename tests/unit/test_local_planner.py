@@ -108,11 +108,12 @@ def test_rollout_and_sampling_match_reference(seed):
         vx, vth = rng.uniform(0, 0.3), rng.uniform(-0.9, 0.9)
         args = (pose.x, pose.y, pose.yaw, vx, vth, 0.05, 0.3, -1.0, 0.9, COARSE.vx_samples,
                 COARSE.vtheta_samples, 0.7, 0.325, escaping, left, right)
-        got = _rollout.create_trajectories(*grids, *args)
+        got = _rollout.create_trajectories(*grids, *args, exact=True)
         want = create_trajectories_reference(*ref_grids, *args)
         assert got == pytest.approx(want, rel=1e-12, abs=1e-12)
-        # the box-max shortcut skips outline walks only where they cannot change the choice
-        assert _rollout.create_trajectories(*grids, *args, costmap.box_max) == got
+        # the fast path (pruning, outline bounds) gives the exact path's choice, bit for bit
+        assert _rollout.create_trajectories(*grids, *args) == got
+        assert _rollout.create_trajectories(*grids, *args, costmap.outline_bound) == got
 
 
 def test_box_max_matches_a_padded_window_maximum():
@@ -127,22 +128,140 @@ def test_box_max_matches_a_padded_window_maximum():
         np.testing.assert_array_equal(out, want)
 
 
-@pytest.mark.parametrize("seed", range(4))
-def test_box_max_shortcut_gives_the_same_choice_at_full_resolution(seed):
+def sampling_args(rng: np.random.Generator, pose: Pose) -> tuple:
+    """createTrajectories' arguments around ``pose`` with random velocities, windows and flags."""
+    vx, vth = rng.uniform(0, 0.3), rng.uniform(-0.9, 0.9)
+    lo_x, lo_th = max(0.05, vx - 0.085), max(-1.0, vth - 3.4)
+    flags = tuple(bool(f) for f in rng.random(3) < (0.15, 0.2, 0.2))
+    return (pose.x, pose.y, pose.yaw, vx, vth, lo_x, max(min(0.3, vx + 0.085), 0.05), lo_th,
+            min(0.9, vth + 3.4), CFG.vx_samples, CFG.vtheta_samples, 0.7, 0.325, *flags)
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_fast_sampling_gives_the_exact_choice_at_full_resolution(seed):
+    # random obstacles from sparse to dense, close enough that many trajectories collide
     rng = np.random.default_rng(100 + seed)
-    costmap, pose = scene(seed, CFG, n_points=40)
+    costmap, pose = scene(seed, CFG, n_points=int(rng.integers(0, 120)))
     planner = TrajectoryPlanner(CFG)
-    planner.set_plan(straight_plan(pose, pose.yaw + rng.uniform(-1.5, 1.5)))
+    planner.set_plan(straight_plan(pose, pose.yaw + rng.uniform(-3, 3)))
     window, _ = planner._transformed_plan(pose, costmap)
     assert window is not None
     planner._update_grids(pose, window, costmap)
     grids = (costmap.cost, planner.path_dist, planner.goal_dist, costmap.origin_x, costmap.origin_y,
              costmap.resolution, costmap.footprint, planner._scoring(costmap))
-    for _ in range(5):
-        args = (pose.x, pose.y, pose.yaw, rng.uniform(0, 0.3), rng.uniform(-0.9, 0.9), 0.05, 0.3,
-                -1.0, 0.9, CFG.vx_samples, CFG.vtheta_samples, 0.7, 0.325, False, False, False)
-        assert (_rollout.create_trajectories(*grids, *args, costmap.box_max)
-                == _rollout.create_trajectories(*grids, *args))
+    box = np.zeros_like(costmap.cost)
+    _rollout.box_max(costmap.cost, costmap._margin, box)  # a generic bound, from the costs alone
+    for _ in range(6):
+        args = sampling_args(rng, pose)
+        exact = _rollout.create_trajectories(*grids, *args, exact=True)
+        assert _rollout.create_trajectories(*grids, *args, costmap.outline_bound) == exact
+        assert _rollout.create_trajectories(*grids, *args, box) == exact
+        assert _rollout.create_trajectories(*grids, *args) == exact
+
+
+@pytest.mark.parametrize("seed", range(30))
+def test_compiled_plan_seeds_equal_the_numpy_densify(seed):
+    rng = np.random.default_rng(seed)
+    costmap = LocalCostmap(CFG)
+    costmap.origin_x, costmap.origin_y = rng.uniform(-1, 1, 2)
+    n = int(rng.integers(0, 40))
+    step = rng.choice([0.004, 0.01, 0.05, 0.3])  # finer and coarser than the grid
+    heading = np.cumsum(rng.normal(0, 0.6, n))
+    start = np.array([costmap.origin_x, costmap.origin_y]) + rng.uniform(-0.5, 2.0, 2)
+    plan = start + np.cumsum(step * np.stack([np.cos(heading), np.sin(heading)], 1), axis=0)
+    plan = np.ascontiguousarray(plan.reshape(-1, 2))
+    got = _rollout.plan_seeds(plan, CFG.resolution, costmap.origin_x, costmap.origin_y,
+                              costmap.rows, costmap.cols)
+    np.testing.assert_array_equal(got, TrajectoryPlanner._seeds_exact(plan, costmap))
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_outline_bound_holds_the_outline_cost_at_any_yaw(seed):
+    rng = np.random.default_rng(seed)
+    costmap = LocalCostmap(CFG)
+    density = (5e-5, 1e-4, 2e-4, 3e-4, 5e-4, 1e-3)[seed]
+    costmap.obstacles[:] = np.where(rng.random(costmap.obstacles.shape) < density, LETHAL, 0)
+    _rollout.inflate(costmap.obstacles, costmap._table, costmap.cost, costmap._bound_table,
+                     costmap._margin, costmap.outline_bound)
+    legal = tight = 0
+    for _ in range(3000):
+        x, y = rng.uniform(0.0, 1.5, 2)
+        fc = costmap.footprint_cost(x, y, rng.uniform(-4, 4))
+        r, c = int(y / CFG.resolution), int(x / CFG.resolution)
+        bound = costmap.outline_bound[min(r, costmap.rows - 1), min(c, costmap.cols - 1)]
+        if bound < LETHAL:
+            assert 0 <= fc <= bound
+            legal += 1
+            tight += bound - fc < 40
+        else:
+            assert bound == LETHAL or bound == 255
+    assert legal > 100 and tight > legal / 4  # the bound is used, and not vacuous
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_fast_inflation_equals_the_exact_transform(seed):
+    rng = np.random.default_rng(seed)
+    costmap = LocalCostmap(CFG)
+    for density in (0.0, 1e-4, 1e-3, 1e-2, 0.2, 1.0):
+        obstacles = np.where(rng.random(costmap.obstacles.shape) < density, LETHAL, 0).astype(np.uint8)
+        fast, exact = np.empty_like(obstacles), np.empty_like(obstacles)
+        _rollout.inflate(obstacles, costmap._table, fast, costmap._bound_table, costmap._margin,
+                         costmap.outline_bound)
+        _rollout.inflate_exact(obstacles, costmap._table, exact)
+        np.testing.assert_array_equal(fast, exact)
+
+
+def lidar(pose: Pose, discs: np.ndarray, half_width: float, beams: int = 181) -> np.ndarray:
+    """End points (n, 2) [m] of a forward 180-degree scan in a corridor |y| < half_width with
+    disc obstacles (cx, cy, radius); beams without a hit within 3.0 m are left out."""
+    angles = pose.yaw + np.linspace(-math.pi / 2, math.pi / 2, beams)
+    d = np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.where(d[:, 1] > 0, (half_width - pose.y) / d[:, 1], (-half_width - pose.y) / d[:, 1])
+    t = np.where(t > 0, t, np.inf)
+    for cx, cy, rad in discs:
+        ox, oy = pose.x - cx, pose.y - cy
+        b = d[:, 0] * ox + d[:, 1] * oy
+        disc = b * b - (ox * ox + oy * oy - rad * rad)
+        hit = -b - np.sqrt(np.maximum(disc, 0.0))
+        t = np.where((disc >= 0) & (hit > 0) & (hit < t), hit, t)
+    keep = t < 3.0
+    return np.stack([pose.x + t[keep] * d[keep, 0], pose.y + t[keep] * d[keep, 1]], axis=1)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_closed_loop_fast_path_equals_exact_path(seed):
+    """Recorded scenes: a robot driven by the fast planner through a cluttered corridor; at every
+    cycle the exact costmap and planner, given the same history, agree bit for bit."""
+    rng = np.random.default_rng(seed)
+    side = rng.choice([-1.0, 1.0], 6) * rng.uniform(0.3, 0.6, 6)  # beside the plan, narrowing it
+    discs = np.stack([rng.uniform(0.8, 6.0, 6), side, rng.uniform(0.03, 0.12, 6)], 1)
+    pose = Pose(0.0, float(rng.uniform(-0.2, 0.2)), float(rng.uniform(-0.5, 0.5)))
+    fast_map, exact_map = LocalCostmap(CFG), LocalCostmap(CFG, exact=True)
+    fast, exact = TrajectoryPlanner(CFG), TrajectoryPlanner(CFG, exact=True)
+    for p in (fast, exact):
+        p.set_plan(straight_plan(Pose(0.0, 0.0, 0.0), 0.0, 7.0))
+    v = w = 0.0
+    moved = 0.0
+    for _ in range(150):
+        points = lidar(pose, discs, 0.8)
+        for costmap in (fast_map, exact_map):
+            costmap.update(pose, (pose.x, pose.y), points)
+        np.testing.assert_array_equal(fast_map.cost, exact_map.cost)
+        cmd = fast.compute_velocity_commands(pose, v, w, fast_map)
+        assert exact.compute_velocity_commands(pose, v, w, exact_map) == cmd
+        for name in ("prev", "escape_pose", "escaping", "stuck_left", "stuck_right", "rotating_left",
+                     "rotating_right", "reached_goal", "rotating_to_goal"):
+            assert getattr(fast, name) == getattr(exact, name)
+        np.testing.assert_array_equal(fast.path_dist, exact.path_dist)
+        np.testing.assert_array_equal(fast.goal_dist, exact.goal_dist)
+        v, w = (cmd.v, cmd.w) if cmd.ok else (0.0, 0.0)
+        nxt = integrate(pose, v, w, CFG.sim_period)
+        moved += math.hypot(nxt.x - pose.x, nxt.y - pose.y)
+        pose = nxt
+        if fast.is_goal_reached():
+            break
+    assert moved > 1.0  # the scenes cover driving, not only standing still
 
 
 # -- the local costmap ---------------------------------------------------------------------------

@@ -55,6 +55,27 @@ def inflation_costs(config: LocalPlannerConfig, inscribed: float) -> np.ndarray:
     return table
 
 
+def outline_bounds(cost_by_d2: np.ndarray, footprint: np.ndarray, resolution: float) -> np.ndarray:
+    """An upper bound of the footprint outline's cost by the squared cell distance [cells^2] from
+    the robot's centre cell to the nearest lethal cell: uint8 (k,), beyond it 0.
+
+    Every outline cell lies within ``rho`` = R / res + 2 cells of the centre cell (R the largest
+    vertex norm; the centre's and each corner's truncation to a cell move each by less than
+    sqrt(2) cells, and a Bresenham cell lies within half a cell of its edge), so it is at least
+    ``sqrt(d2) - rho`` from the nearest lethal cell and costs at most the table's largest value
+    from there on. LETHAL where the outline may reach a lethal cell (walk it).
+    """
+    rho = float(np.hypot(*footprint.T).max()) / resolution + 2.0
+    top = len(cost_by_d2)
+    suffix_max = np.maximum.accumulate(cost_by_d2[::-1])[::-1]
+    size = int(math.ceil((math.sqrt(top) + rho) ** 2)) + 1
+    near = np.sqrt(np.arange(size, dtype=np.float64)) - rho  # [cells], a lower bound
+    index = np.floor(np.where(near > 0, near, 0.0) ** 2).astype(np.int64)
+    table = np.where(index < top, suffix_max[np.minimum(index, top - 1)], 0).astype(np.uint8)
+    table[near <= 0] = LETHAL
+    return table
+
+
 class LocalCostmap:
     """A rolling window around the robot: laser obstacles (marking and ray-trace clearing) and
     their inflation, like the seed's local_costmap (static_map false, track_unknown_space false:
@@ -64,13 +85,18 @@ class LocalCostmap:
         obstacles: uint8 (rows, cols), the obstacle layer (0 free, 254 lethal); it rolls with the
             window and keeps what it saw, like costmap_2d's ObstacleLayer.
         cost: uint8 (rows, cols), the master grid after inflation.
-        box_max: uint8 (rows, cols), the largest cost within ``box`` cells of each cell (255 near
-            the border): lets the rollout skip footprint walks that cannot matter.
+        outline_bound: uint8 (rows, cols), an upper bound of the footprint outline's cost with
+            the robot's centre in each cell, at any yaw (:func:`outline_bounds`; 255 near the
+            edge): lets the rollout skip footprint walks that cannot matter.
         origin_x, origin_y: lower-left corner [m]; it moves in whole cells.
     """
 
-    def __init__(self, config: LocalPlannerConfig):
+    def __init__(self, config: LocalPlannerConfig, exact: bool = False):
+        """``exact``: inflate with the plain whole-grid distance transform and keep no outline
+        bound (``outline_bound`` stays 255: every outline is walked), the path that tests and
+        ``benchmarks/bench_local_planner.py`` hold the fast one against. Same results."""
         self.config = config
+        self.exact = exact
         self.resolution = config.resolution
         self.cols = int(config.width / config.resolution)
         self.rows = int(config.height / config.resolution)
@@ -81,10 +107,11 @@ class LocalCostmap:
         self.footprint = padded_footprint(config)
         self.inscribed_radius = inscribed_radius(self.footprint)
         self._table = inflation_costs(config, self.inscribed_radius)
-        # a box of +-box cells around a cell holds the footprint's outline at any yaw (the corner
-        # cells lie within ceil(r / res) of the centre cell, plus one for the truncation)
-        self.box = int(math.ceil(float(np.hypot(*self.footprint.T).max()) / self.resolution)) + 1
-        self.box_max = np.zeros((self.rows, self.cols), dtype=np.uint8)
+        self._bound_table = outline_bounds(self._table, self.footprint, self.resolution)
+        # a centre cell nearer than this to the edge may put a corner off the window (a corner
+        # lies within R / res of the centre's point, which is less than one cell past its cell)
+        self._margin = int(math.ceil(float(np.hypot(*self.footprint.T).max()) / self.resolution)) + 1
+        self.outline_bound = np.full((self.rows, self.cols), 255, dtype=np.uint8)
 
     @property
     def spec(self) -> GridSpec:
@@ -127,27 +154,39 @@ class LocalCostmap:
                                   float(sensor[0]), float(sensor[1]), np.ascontiguousarray(pts),
                                   cfg.obstacle_range, cfg.raytrace_range)
         if cfg.footprint_clearing_enabled:
-            inside = self.footprint_cells(pose)
-            if inside is not None:
-                self.obstacles[inside] = 0
-        _rollout.inflate(self.obstacles, self._table, self.cost)
-        _rollout.box_max(self.cost, self.box, self.box_max)
+            corners = self.footprint_corners(pose)
+            if corners is not None:
+                _rollout.fill_polygon(self.obstacles, corners, 0)
+        self.refresh()
 
-    def footprint_cells(self, pose: Pose) -> np.ndarray | None:
-        """bool (rows, cols): the footprint's outline cells and the cells between them per column
-        (Costmap2D::convexFillCells); None if a corner lies off the window."""
+    def refresh(self) -> None:
+        """The inflation layer (``cost``) and ``outline_bound`` from the obstacle layer as it is."""
+        if self.exact:
+            _rollout.inflate_exact(self.obstacles, self._table, self.cost)
+        else:
+            _rollout.inflate(self.obstacles, self._table, self.cost, self._bound_table, self._margin,
+                             self.outline_bound)
+
+    def footprint_corners(self, pose: Pose) -> np.ndarray | None:
+        """int64 (k, 2): the footprint's corner cells ``(mx, my)`` at ``pose``; None if a corner
+        lies off the window."""
         c, s = math.cos(pose.yaw), math.sin(pose.yaw)
         fx, fy = self.footprint[:, 0], self.footprint[:, 1]
         wx = pose.x + (fx * c - fy * s)
         wy = pose.y + (fx * s + fy * c)
-        if np.any(wx < self.origin_x) or np.any(wy < self.origin_y):
+        if wx.min() < self.origin_x or wy.min() < self.origin_y:
             return None
         mx = ((wx - self.origin_x) / self.resolution).astype(np.int64)
         my = ((wy - self.origin_y) / self.resolution).astype(np.int64)
-        if np.any(mx >= self.cols) or np.any(my >= self.rows):
+        if mx.max() >= self.cols or my.max() >= self.rows:
             return None
-        corners = np.ascontiguousarray(np.stack([mx, my], axis=1))
-        return _rollout.polygon_cells(self.rows, self.cols, corners)
+        return np.ascontiguousarray(np.stack([mx, my], axis=1))
+
+    def footprint_cells(self, pose: Pose) -> np.ndarray | None:
+        """bool (rows, cols): the footprint's outline cells and the cells between them per column
+        (Costmap2D::convexFillCells); None if a corner lies off the window."""
+        corners = self.footprint_corners(pose)
+        return None if corners is None else _rollout.polygon_cells(self.rows, self.cols, corners)
 
     def footprint_cost(self, x: float, y: float, yaw: float) -> float:
         """The worst cost on the footprint outline at a pose; -1 lethal, -3 off the window."""

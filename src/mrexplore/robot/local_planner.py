@@ -76,8 +76,12 @@ class TrajectoryPlanner:
     TrajectoryPlanner, for a non-holonomic robot. Holds the plan and the oscillation and escape
     state between calls, as the original does."""
 
-    def __init__(self, config: LocalPlannerConfig | None = None):
+    def __init__(self, config: LocalPlannerConfig | None = None, exact: bool = False):
+        """``exact``: roll out and walk every sample in full (no bounds, no pruning), the path
+        that tests and ``benchmarks/bench_local_planner.py`` hold the fast one against. Same
+        results."""
         self.config = config or LocalPlannerConfig()
+        self.exact = exact
         cfg = self.config
         self._plan = np.zeros((0, 2))
         self._goal_yaw = 0.0
@@ -92,6 +96,7 @@ class TrajectoryPlanner:
         self.escape_pose = (0.0, 0.0, 0.0)
         self.path_dist = np.zeros((0, 0))
         self.goal_dist = np.zeros((0, 0))
+        self._no_cells = np.zeros((0, 0), dtype=np.uint8)  # "no robot cells" for the grids
 
     def set_plan(self, plan: np.ndarray, goal_yaw: float = 0.0) -> None:
         """A new global plan: (n, 2) points [m] from the start to the goal; ``goal_yaw`` [rad] is
@@ -192,6 +197,23 @@ class TrajectoryPlanner:
         if self.path_dist.shape != shape:
             self.path_dist = np.empty(shape)
             self.goal_dist = np.empty(shape)
+        if self.exact:
+            path_seeds = self._seeds_exact(window, costmap)
+        else:  # the same cells, in one compiled pass
+            path_seeds = _rollout.plan_seeds(np.ascontiguousarray(window, dtype=np.float64),
+                                             costmap.resolution, costmap.origin_x, costmap.origin_y,
+                                             costmap.rows, costmap.cols)
+        goal_seed = np.ascontiguousarray(path_seeds[-1:])
+        if self._no_cells.shape != shape:
+            self._no_cells = np.zeros(shape, dtype=np.uint8)
+        within = costmap.footprint_cells(pose)
+        within_u8 = self._no_cells if within is None else within.view(np.uint8)
+        _rollout.target_distance(costmap.cost, within_u8, path_seeds, self.path_dist)
+        _rollout.target_distance(costmap.cost, self._no_cells, goal_seed, self.goal_dist)
+
+    @staticmethod
+    def _seeds_exact(window: np.ndarray, costmap: LocalCostmap) -> np.ndarray:
+        """The path seeds (k, 2) ``(row, col)`` as first written, with numpy (the exact path)."""
         dense = densify(window, costmap.resolution)
         ox, oy, res = costmap.origin_x, costmap.origin_y, costmap.resolution
         inside = (dense[:, 0] >= ox) & (dense[:, 1] >= oy)
@@ -203,15 +225,9 @@ class TrajectoryPlanner:
             s = int(first[0])
             gap = np.nonzero(~inside[s:])[0]
             e = s + int(gap[0]) if gap.size else len(dense)
-            path_seeds = np.ascontiguousarray(np.stack([my[s:e], mx[s:e]], axis=1))
-            goal_seed = np.ascontiguousarray(path_seeds[-1:])
-        else:  # "None of the points of the global plan were in the local costmap"
-            path_seeds = goal_seed = np.zeros((0, 2), dtype=np.int64)
-        within = costmap.footprint_cells(pose)
-        within_u8 = (within if within is not None else np.zeros(shape, dtype=bool)).view(np.uint8)
-        _rollout.target_distance(costmap.cost, within_u8, path_seeds, self.path_dist)
-        _rollout.target_distance(costmap.cost, np.zeros(shape, dtype=np.uint8), goal_seed,
-                                 self.goal_dist)
+            return np.ascontiguousarray(np.stack([my[s:e], mx[s:e]], axis=1))
+        # "None of the points of the global plan were in the local costmap"
+        return np.zeros((0, 2), dtype=np.int64)
 
     def _create_trajectories(self, x: float, y: float, th: float, vx: float, vth: float,
                              window: np.ndarray, costmap: LocalCostmap) -> tuple[float, float, float]:
@@ -230,7 +246,8 @@ class TrajectoryPlanner:
         xv, thv, cost = _rollout.create_trajectories(
             *grids, x, y, th, vx, vth, min_vel_x, max_vel_x, min_vel_theta, max_vel_theta,
             cfg.vx_samples, cfg.vtheta_samples, cfg.min_in_place_vel_theta, cfg.heading_lookahead,
-            self.escaping, self.stuck_left, self.stuck_right, costmap.box_max)
+            self.escaping, self.stuck_left, self.stuck_right,
+            None if self.exact else costmap.outline_bound, self.exact)
         if cost >= 0:
             if not xv > 0:
                 if thv < 0:
