@@ -51,6 +51,9 @@ class LidarConfig:
     offset_x: float = param(0.115, "sensor position ahead of the robot centre [m]", ge=-1.0, le=1.0)
 
 
+MAP_EXTENTS = ("gmapping", "world")  # mapping.extent values
+
+
 @dataclasses.dataclass(frozen=True)
 class MappingConfig:
     """Per-robot log-odds occupancy mapping on gmapping-like triggers."""
@@ -69,6 +72,20 @@ class MappingConfig:
     l_miss: float = param(0.4, "log-odds removed from each cell a beam passes through "
                           "(l_hit = 3 l_miss: occupied when hits / visits > 0.25, like gmapping)", gt=0.0)
     l_clamp: float = param(20.0, "log-odds are clamped to [-l_clamp, l_clamp]", gt=0.0)
+    extent: str = param("gmapping", "extent of each robot's published map: 'gmapping' (starts at "
+                        "xmin..ymax around the robot's start and grows as gmapping's map does) or "
+                        "'world' (the world grid)", choices=MAP_EXTENTS)
+    xmin: float = param(-5.0, "initial map edge west of the start [m] (gmapping xmin, "
+                        "navigation.launch)", ge=-1000.0, lt=0.0)
+    ymin: float = param(-5.0, "initial map edge south of the start [m] (gmapping ymin)",
+                        ge=-1000.0, lt=0.0)
+    xmax: float = param(5.0, "initial map edge east of the start [m] (gmapping xmax)", gt=0.0, le=1000.0)
+    ymax: float = param(5.0, "initial map edge north of the start [m] (gmapping ymax)", gt=0.0, le=1000.0)
+    enlarge_step: float = param(10.0, "a side the scan reaches past is moved to the farthest end "
+                                "point plus this [m] (openslam_gmapping ScanMatcher m_enlargeStep, "
+                                "scanmatcher.cpp:27, 154-157)", ge=0.0, le=1000.0)
+    patch_cells: int = param(32, "map growth rounds outward to patches of this many cells "
+                             "(HierarchicalArray2D patch magnitude 5, map.h resize)", ge=1, le=4096)
 
 
 CONTROLLERS = ("rollout", "follower")  # nav.controller values
@@ -93,7 +110,12 @@ class NavConfig:
 
     inflation_radius: float = param(0.55, "costmap inflation radius [m]", ge=0.0)
     cost_scaling: float = param(10.0, "inflation cost decay rate [1/m] (cost_scaling_factor)", ge=0.0)
-    unknown_cost: float = param(253.0, "navfn cost of an unknown cell (allow_unknown)", gt=0.0)
+    unknown_cost: float = param(
+        50.0, "navfn cost of an unknown cell, at least what a free cell there costs; default = "
+        "neutral_cost: unknown costs like free (source: the seed's global costmap, static_map + "
+        "obstacle layer with track_unknown_space unset: the obstacle layer's FREE replaces the "
+        "static layer's NO_INFORMATION by updateWithMax; 253 = navfn allow_unknown on "
+        "NO_INFORMATION)", gt=0.0)
     neutral_cost: float = param(50.0, "navfn cost of a free cell far from obstacles", gt=0.0)
     goal_tolerance: float = param(0.5, "follower: distance at which a goal is reached [m]; strategies "
                                   "are told it (rollout: local.xy_goal_tolerance)", gt=0.0)

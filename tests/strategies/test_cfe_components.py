@@ -418,8 +418,9 @@ def test_int_params_reproduce_the_cpp_fields():
 def scripted_cfe(monkeypatch, n: int = 3, **overrides) -> tuple[CFE, GridSpec]:
     """A CFE whose ranking at decision t for any robot is [X_t, Y_t] (x = t, y = 1 or 2)."""
     spec = spec_of(60, 60)
-    cfe = CFE(CFEParams(**overrides))
-    cfe.reset(TeamInfo(n, tuple(Pose(1.0 + i, 1.0) for i in range(n)), spec, 0.18, 50.0, 0.5),
+    # goal management is logged as changes: only changed goals are returned here
+    cfe = CFE(CFEParams(**{"resend_goals": False, **overrides}))
+    cfe.reset(TeamInfo(n, tuple(Pose(1.0 + i, 1.0) for i in range(n)), spec.resolution, 0.18, 50.0, 0.5),
               np.random.default_rng(0))
 
     def ranking(i, obs, detection):
@@ -525,8 +526,8 @@ def test_filter_list_fallback_and_last_non_empty_list_kept():
     merged = grid(40, 40)
     merged[5:25, 5:25] = FREE
     free = grid(40, 40, FREE)
-    team = TeamInfo(1, (Pose(1.5, 1.5),), spec, 0.18, 50.0, 0.5)
-    cfe = CFE()
+    team = TeamInfo(1, (Pose(1.5, 1.5),), spec.resolution, 0.18, 50.0, 0.5)
+    cfe = CFE(CFEParams(filter_latency=0))  # the list reaches the allocator at once
     cfe.reset(team, np.random.default_rng(0))
 
     def obs(t, robot_map):

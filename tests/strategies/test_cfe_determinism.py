@@ -39,7 +39,7 @@ def episode(strategy, steps: int = 30) -> list[dict[int, Point | None]]:
     maps = [np.full(SPEC.shape, UNKNOWN, dtype=np.int8) for _ in STARTS]
     poses = list(STARTS)
     goals: list[Point | None] = [None] * len(STARTS)
-    strategy.reset(TeamInfo(3, STARTS, SPEC, 0.18, 2.0, 0.5), np.random.default_rng(7))
+    strategy.reset(TeamInfo(3, STARTS, SPEC.resolution, 0.18, 2.0, 0.5), np.random.default_rng(7))
     decisions = []
     for t in range(steps):
         for i, pose in enumerate(poses):

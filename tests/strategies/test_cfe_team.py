@@ -46,8 +46,8 @@ def test_a_goal_reaches_the_teammates_discount_one_decision_later(monkeypatch):
     # each robot ranks against the other two robots' decision-1 goals, in robot order.
     spec = spec_of(30, 30)
     poses = [Pose(1.0 + i, 1.0) for i in range(3)]
-    cfe = CFE(CFEParams(staggered_start=False))
-    cfe.reset(TeamInfo(3, tuple(poses), spec, 0.18, 50.0, 0.5), np.random.default_rng(0))
+    cfe = CFE(CFEParams(staggered_start=False, resend_goals=False))
+    cfe.reset(TeamInfo(3, tuple(poses), spec.resolution, 0.18, 50.0, 0.5), np.random.default_rng(0))
     seen: dict[tuple[int, int], list[Point]] = {}
 
     def ranking(i, obs, detection):
@@ -72,7 +72,7 @@ def test_the_discount_uses_the_teammates_goals_and_poses_only():
     poses = (Pose(1.0, 1.0), Pose(2.0, 1.0), Pose(1.0, 2.0))
     goals = (Point(0.5, 2.5), None, Point(2.5, 0.5))
     cfe = CFE()
-    cfe.reset(TeamInfo(3, poses, spec, 0.18, 50.0, 0.5), np.random.default_rng(0))
+    cfe.reset(TeamInfo(3, poses, spec.resolution, 0.18, 50.0, 0.5), np.random.default_rng(0))
     cfe.decide(observation(spec, 1, poses, goals))  # remembers the published goals
     mates_goals, mates_poses = cfe._teammates(0, observation(spec, 2, poses, goals))
     assert mates_goals == [Point(2.5, 0.5)]  # robot 1 has none; robot 0's own goal is left out

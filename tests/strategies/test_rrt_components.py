@@ -484,7 +484,7 @@ def test_iterations_follow_simulated_time_with_the_fraction_carried():
 
 def test_root_moves_to_the_nearest_free_cell_when_asked():
     grid, spec = known_room()  # robot 1 starts in unknown space at (0.35, 0.05)
-    team = TeamInfo(1, (Pose(0.35, 0.05, 0.0),), spec, 0.18, 10.0, 0.5)
+    team = TeamInfo(1, (Pose(0.35, 0.05, 0.0),), spec.resolution, 0.18, 10.0, 0.5)
     obs = observation(0.0, grid, spec, [(0.35, 0.05)], [GoalStatus.NONE])
     for on_free, root in ((True, (-0.05, 0.05)), (False, (0.35, 0.05))):
         strategy = RRTExploration(RRTParams(root_on_free=on_free, clicked_point_delay=0.0,

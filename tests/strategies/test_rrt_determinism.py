@@ -31,7 +31,7 @@ def maps(step: int) -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
 
 def run(seed: int, steps: int = 60):
     strategy = make_strategy("rrt")
-    team = TeamInfo(3, STARTS, SPEC, robot_radius=0.18, sensor_range=10.0, goal_tolerance=0.5)
+    team = TeamInfo(3, STARTS, SPEC.resolution, robot_radius=0.18, sensor_range=10.0, goal_tolerance=0.5)
     strategy.reset(team, np.random.default_rng(seed))
     goals = []
     statuses = [GoalStatus.NONE] * 3
@@ -67,7 +67,7 @@ def test_different_seeds_differ():
 
 def test_detectors_draw_from_independent_streams():
     strategy = make_strategy("rrt")
-    team = TeamInfo(3, STARTS, SPEC, robot_radius=0.18, sensor_range=10.0, goal_tolerance=0.5)
+    team = TeamInfo(3, STARTS, SPEC.resolution, robot_radius=0.18, sensor_range=10.0, goal_tolerance=0.5)
     strategy.reset(team, np.random.default_rng(0))
     draws = [rng.random(4) for rng in strategy._rngs]  # 4 detectors + start-up and timing
     assert len({tuple(d) for d in draws}) == 5
@@ -77,7 +77,7 @@ def test_debug_output_is_written(tmp_path):
     strategy = make_strategy("rrt", {"debug_every": 2.0, "clicked_point_delay": 0.0,
                                      "clicked_point_spread": 0.0})
     strategy.enable_debug(tmp_path)
-    team = TeamInfo(3, STARTS, SPEC, robot_radius=0.18, sensor_range=10.0, goal_tolerance=0.5)
+    team = TeamInfo(3, STARTS, SPEC.resolution, robot_radius=0.18, sensor_range=10.0, goal_tolerance=0.5)
     strategy.reset(team, np.random.default_rng(1))
     for step in range(25):
         merged, own = maps(step)

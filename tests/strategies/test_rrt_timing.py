@@ -39,7 +39,7 @@ def room() -> np.ndarray:
 def drive(params: RRTParams, seed: int = 1, steps: int = 200):
     """Decide every 0.1 s on a fixed room; (time, goals) of every step that sent goals."""
     strategy = RRTExploration(params)
-    team = TeamInfo(3, STARTS, SPEC, robot_radius=0.18, sensor_range=10.0, goal_tolerance=0.5)
+    team = TeamInfo(3, STARTS, SPEC.resolution, robot_radius=0.18, sensor_range=10.0, goal_tolerance=0.5)
     strategy.reset(team, np.random.default_rng(seed))
     grid = room()
     sent = []

@@ -211,8 +211,23 @@ def test_costmap_lethal_inflated_neutral_and_unknown():
 def test_costmap_lethal_wins_over_unknown():
     grid = np.full((1, 5), UNKNOWN, dtype=np.int8)
     grid[0, 0] = OCCUPIED
-    cost = costmap(grid, 0.1, RADIUS, NAV)
+    flat = NavConfig(unknown_cost=253.0)  # navfn allow_unknown on a costmap keeping NO_INFORMATION
+    cost = costmap(grid, 0.1, RADIUS, flat)
     assert np.isinf(cost[0, :3]).all()
-    assert (cost[0, 3:] == NAV.unknown_cost).all()
+    assert (cost[0, 3:] == flat.unknown_cost).all()
     everything_unknown = costmap(np.full((2, 2), UNKNOWN, dtype=np.int8), 0.1, RADIUS, NAV)
     assert (everything_unknown == NAV.unknown_cost).all()
+
+
+def test_unknown_costs_like_free_by_default():
+    # the seed's global costmap: the obstacle layer's FREE over the static layer's NO_INFORMATION,
+    # inflated like free space; so by default an unknown cell costs exactly what free costs there
+    assert NAV.unknown_cost == NAV.neutral_cost
+    known = np.zeros((1, 12), dtype=np.int8)
+    known[0, 0] = OCCUPIED
+    unknown = known.copy()
+    unknown[0, 1:] = UNKNOWN
+    np.testing.assert_array_equal(costmap(unknown, 0.1, RADIUS, NAV), costmap(known, 0.1, RADIUS, NAV))
+    # with the old flat 253 the unknown cells away from the wall cost far more than free ones
+    flat = costmap(unknown, 0.1, RADIUS, NavConfig(unknown_cost=253.0))
+    assert flat[0, 11] == 253.0 > costmap(known, 0.1, RADIUS, NAV)[0, 11] == NAV.neutral_cost

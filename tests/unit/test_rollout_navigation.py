@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 
-from mrexplore.config import NavConfig, Scenario, SimConfig
+from mrexplore.config import MappingConfig, NavConfig, Scenario, SimConfig
 from mrexplore.grid import FREE, OCCUPIED, GridSpec, OccupancyMap, Point, Pose
 from mrexplore.robot.navigation import Navigator
 from mrexplore.robot.status import GoalStatus
@@ -45,8 +45,10 @@ class FixedGoals:
 
 
 def simulation(starts: str, goals: dict[int, tuple[float, float]], robots: int) -> Simulation:
+    # maps as the world grid: with gmapping's larger extents the global plan's equal-cost ties
+    # break differently and the marginal squeeze past a parked teammate can go either way
     scenario = Scenario(world="corridor", start=starts, robots=robots, strategy="nearest",
-                        sim=SimConfig(max_time=200.0))
+                        sim=SimConfig(max_time=200.0), mapping=MappingConfig(extent="world"))
     world = World(name="corridor", truth=corridor_map(), starts={}, source="test")
     return Simulation(scenario, world=world, strategy=FixedGoals(goals))
 
@@ -60,12 +62,12 @@ def advance(sim: Simulation, seconds: float, record=None) -> None:
         if step > 0:
             sim._move()
         sim._sense(t)
-        if step % sim.publish_every == 0:
+        if sim.publish.due(t):
             sim._publish()
-        if step % sim.merge_every == 0:
+        if sim.merge.due(t):
             sim._merge()
         sim._decide(t)
-        if step % sim.observe_every == 0:
+        if sim.observe.due(t):
             sim._observe(t)
         sim._navigate(t)
         if record is not None:

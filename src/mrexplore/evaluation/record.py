@@ -26,7 +26,8 @@ from typing import Any
 import numpy as np
 
 from mrexplore.evaluation.metrics import THRESHOLDS, Trace, map_accuracy, map_overlap, time_to
-from mrexplore.grid import FREE, OCCUPIED, UNKNOWN
+from mrexplore.grid import FREE, OCCUPIED, UNKNOWN, GridSpec
+from mrexplore.robot.merge import paste, union_spec
 
 # identity of a run: who ran what; a record's grid columns in a batch come first
 IDENTITY = ("world", "start", "strategy", "robots", "seed", "run_name")
@@ -51,6 +52,8 @@ class Evidence:
         wall_time_s: wall-clock duration of the run [s].
         goals_in_walls: strategy goals whose cell is not free in the truth (inside a wall).
         goals_unreachable: goals navigation aborted because no plan reached them.
+        merged_spec: geometry of ``merged``; robot_specs: of each robot map; truth_spec: of
+            ``truth``. All on one lattice (None / empty: every map has the truth's geometry).
     """
 
     trace: Trace
@@ -65,6 +68,24 @@ class Evidence:
     wall_time_s: float
     goals_in_walls: int = 0
     goals_unreachable: int = 0
+    merged_spec: GridSpec | None = None
+    robot_specs: tuple[GridSpec, ...] = ()
+    truth_spec: GridSpec | None = None
+
+    def merged_on_truth(self) -> np.ndarray:
+        """The merged map on the truth's cells (unknown where it does not reach)."""
+        if self.merged_spec is None or self.truth_spec is None:
+            return self.merged
+        return paste(self.merged, self.merged_spec, self.truth_spec)
+
+    def maps_on_one_grid(self) -> tuple[list[np.ndarray], np.ndarray]:
+        """The robot maps and the merged map on one grid (the bounding box of them all), so
+        that they compare cell by cell."""
+        if self.merged_spec is None or not self.robot_specs:
+            return list(self.robot_maps), self.merged
+        common = union_spec([self.merged_spec, *self.robot_specs])
+        robots = [paste(m, s, common) for m, s in zip(self.robot_maps, self.robot_specs, strict=True)]
+        return robots, paste(self.merged, self.merged_spec, common)
 
     # derived once, used by several metrics
     @property
@@ -193,11 +214,11 @@ METRICS: tuple[Metric, ...] = (
            lambda e: float(np.count_nonzero(e.merged == OCCUPIED)) * e.resolution**2),
     Metric("map_overlap", "", "share of known cells known by two or more robots with the same "
            "value, per robot map and merged (thesis Appendix C)",
-           lambda e: map_overlap(list(e.robot_maps), e.merged), shape="per_map",
+           lambda e: map_overlap(*e.maps_on_one_grid()), shape="per_map",
            label="Map overlap, merged map", short="overlap (merged)", summary=True,
            bounds=(0.0, 1.0)),
     Metric("map_accuracy", "", "known merged cells whose state matches the truth / known cells",
-           lambda e: map_accuracy(e.merged, e.truth), summary=True, in_report=True,
+           lambda e: map_accuracy(e.merged_on_truth(), e.truth), summary=True, in_report=True,
            bounds=(0.0, 1.0)),
     Metric("explorable_cells", "", "free truth cells 8-connected to a start, plus the occupied "
            "cells next to them", lambda e: e.explorable_cells),

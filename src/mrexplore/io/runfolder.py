@@ -29,6 +29,7 @@ from mrexplore.evaluation.record import flat_record, thesis_overlaps_line, thesi
 from mrexplore.grid import OccupancyMap
 from mrexplore.io.atomic import MARK_FILE, atomic_dir, check_output_path, has_mark
 from mrexplore.io.picture import trajectory_image
+from mrexplore.robot.merge import paste
 from mrexplore.sim.loop import RunResult
 from mrexplore.world import write_map
 
@@ -65,19 +66,25 @@ def write_trace(result: RunResult, folder: Path) -> None:
 
 
 def write_maps(result: RunResult, folder: Path) -> None:
-    """The published map of each robot and the merged map, as map_server .pgm + .yaml."""
+    """The published map of each robot and the merged map, as map_server .pgm + .yaml, each
+    with its own size and origin (gmapping's extents)."""
     name = result.metrics["run_name"]
     spec = result.truth.spec
     for i, grid in enumerate(result.robot_maps):
-        write_map(folder / f"{name}_robot_{i + 1}", OccupancyMap(np.asarray(grid), spec))
+        own = result.robot_specs[i] if result.robot_specs else spec
+        write_map(folder / f"{name}_robot_{i + 1}", OccupancyMap(np.asarray(grid), own))
     if result.merged is not None:
-        write_map(folder / f"{name}_merged", OccupancyMap(np.asarray(result.merged), spec))
+        merged_spec = result.merged_spec or spec
+        write_map(folder / f"{name}_merged", OccupancyMap(np.asarray(result.merged), merged_spec))
 
 
 def write_trajectory(result: RunResult, folder: Path) -> None:
     """trajectory.png: the merged map over the truth with each robot's path (thesis Fig. 12)."""
     if result.merged is not None:
-        image = trajectory_image(result.truth, result.merged, result.trace.rows(),
+        merged = np.asarray(result.merged)
+        if result.merged_spec is not None and result.merged_spec != result.truth.spec:
+            merged = paste(merged, result.merged_spec, result.truth.spec)  # drawn over the truth
+        image = trajectory_image(result.truth, merged, result.trace.rows(),
                                  result.scenario.robots, metrics=result.metrics)
         image.save(folder / "trajectory.png")
 

@@ -14,7 +14,20 @@ CONTROLLING: goal reached -> SUCCEEDED; no ``oscillation_distance`` moved in ``o
 -> ABORTED; no valid velocity command -> zero velocity and a new plan, or ABORTED once
 ``controller_patience`` has passed since the last valid command. With ``planner_frequency`` 0 (the
 seed's) the plan is made once per goal and again only when the controller fails. A goal replaced by
-another or cancelled while under way ends PREEMPTED (kept in :attr:`Navigator.results`).
+another or cancelled while under way ends PREEMPTED (kept in :attr:`Navigator.results`). A goal
+sent again while the robot has it is a new goal on the same action, as move_base takes every
+``sendGoal`` (SimpleActionServer preempts the current goal for it, executeCb starts over): the
+previous one ends PREEMPTED, the plan is made anew and the planner patience, controller patience
+and oscillation clocks restart. The seed's CFE re-sends its goal every iteration (Planner.cpp:
+117-124) and rrt_exploration's assigner sends each assignment (functions.py:68), so a robot that
+keeps getting its goal never reaches the oscillation abort, and an aborted goal sent again is
+tried again.
+
+The global plan runs on the robot's own published map (its own extent and origin, a sub-grid of
+the world lattice) grown to cover the robot and the goal with a margin: the seed's global
+costmap is a 100 m x 100 m rolling window (global_costmap_params.yaml) in which cells beyond the
+map are unknown, and unknown costs like free (``nav.unknown_cost``). The laser obstacle layer is
+kept on the canvas the robot's scans can reach (the world grid given to :class:`Navigator`).
 
 With ``follower`` the earlier rules hold: replan when a newly published map blocks the path, replan
 around teammates after ``blocked_replan`` s held up, back off after a bump, ABORTED without a plan or
@@ -29,10 +42,12 @@ import numpy as np
 
 from mrexplore import _rollout
 from mrexplore.config import LocalPlannerConfig, NavConfig, RobotConfig
-from mrexplore.grid import OCCUPIED, GridSpec, Point, Pose
+from mrexplore.grid import OCCUPIED, UNKNOWN, GridSpec, Point, Pose
 from mrexplore.robot.follower import STOP, Command, effective_acceleration, follow, wrap
 from mrexplore.robot.local_costmap import LETHAL, LocalCostmap
 from mrexplore.robot.local_planner import TrajectoryPlanner
+from mrexplore.robot.mapping import snapped_box
+from mrexplore.robot.merge import lattice_offset, overlap, paste, union_spec
 from mrexplore.robot.planning import costmap, plan
 from mrexplore.robot.status import GoalStatus
 
@@ -48,6 +63,8 @@ class Navigator:
 
     def __init__(self, spec: GridSpec, robot: RobotConfig, nav: NavConfig,
                  local: LocalPlannerConfig | None = None, dt: float = 0.1):
+        """``spec``: the canvas of the laser obstacle layer (every cell the laser can reach) and
+        the lattice of the robot's maps; a published map may have any extent on it."""
         self.spec = spec
         self.robot = robot
         self.nav = nav
@@ -57,7 +74,10 @@ class Navigator:
         self.status = GoalStatus.NONE
         self.results: list[tuple[Point, GoalStatus]] = []  # each finished goal's final status
         self.map: np.ndarray | None = None
+        self.map_spec: GridSpec = spec  # geometry of ``map``
         self.cost: np.ndarray | None = None
+        self.cost_spec: GridSpec | None = None  # geometry of ``cost``
+        self.plan_spec: GridSpec = spec  # geometry of ``path_cells``
         # cells whose centre lies within (radius + res / 2) of a cell centre: a wall there is lethal
         reach = int(math.ceil(robot.radius / spec.resolution + 0.5))
         dr, dc = np.mgrid[-reach:reach + 1, -reach:reach + 1]
@@ -92,8 +112,14 @@ class Navigator:
 
     # -- goals -------------------------------------------------------------------------------
     def send_goal(self, goal: Point, pose: Pose, t: float) -> None:
-        """Take a new goal (the one under way ends PREEMPTED); the same goal again keeps the plan."""
-        if goal == self.goal and self.status in (*UNDER_WAY, GoalStatus.SUCCEEDED):
+        """Take a new goal (the one under way ends PREEMPTED).
+
+        With ``rollout`` (move_base) the goal the robot already has, sent again, is a new goal
+        too: it starts over (replan, patience and oscillation clocks reset). With ``follower``
+        the same goal again keeps the plan.
+        """
+        if (not self.rollout and goal == self.goal
+                and self.status in (*UNDER_WAY, GoalStatus.SUCCEEDED)):
             return
         under_way = self.status in UNDER_WAY
         if under_way and self.goal is not None:
@@ -122,10 +148,12 @@ class Navigator:
         return STOP
 
     # -- maps and scans ----------------------------------------------------------------------
-    def update_map(self, published: np.ndarray) -> None:
-        """A newly published own map (the global costmap's static layer). The follower replans if
-        it makes the remaining path lethal; move_base (planner_frequency 0) does not."""
+    def update_map(self, published: np.ndarray, spec: GridSpec | None = None) -> None:
+        """A newly published own map (the global costmap's static layer) of geometry ``spec``
+        (default: the canvas). The follower replans if it makes the remaining path lethal;
+        move_base (planner_frequency 0) does not."""
         self.map = published
+        self.map_spec = self.spec if spec is None else spec
         self.cost = None
         if (not self.rollout and self.status == GoalStatus.ACTIVE and self.path_cells is not None
                 and self._lethal_on(self.path_cells[self.index:])):
@@ -149,32 +177,51 @@ class Navigator:
         self.cost = None
 
     def _lethal_on(self, cells: np.ndarray) -> bool:
-        """True if any of ``cells`` (n, 2) lies closer than the robot radius to a mapped wall."""
+        """True if any of ``cells`` (n, 2) of the plan's grid lies closer than the robot radius to
+        a mapped wall."""
         assert self.map is not None
-        rows = cells[:, :1] + self._lethal_offsets[:, 0]
-        cols = cells[:, 1:] + self._lethal_offsets[:, 1]
-        inside = (rows >= 0) & (rows < self.spec.rows) & (cols >= 0) & (cols < self.spec.cols)
+        shift = lattice_offset(self.plan_spec, self.map_spec)
+        assert shift is not None
+        rows = cells[:, :1] + shift[0] + self._lethal_offsets[:, 0]
+        cols = cells[:, 1:] + shift[1] + self._lethal_offsets[:, 1]
+        m = self.map_spec
+        inside = (rows >= 0) & (rows < m.rows) & (cols >= 0) & (cols < m.cols)
         values = self.map[np.where(inside, rows, 0), np.where(inside, cols, 0)]
         return bool(np.any(inside & (values == OCCUPIED)))
 
-    def _costmap(self) -> np.ndarray:
-        """The global costmap: static layer (own map) with the laser obstacle layer, inflated."""
-        if self.cost is None:
+    def _plan_grid(self, pose: Pose) -> GridSpec:
+        """The planner's grid: the own map's extent, grown to hold the robot and the goal with
+        the inflation margin around them (the rolling window reaches past the map)."""
+        assert self.goal is not None
+        pad = (self.nav.inflation_radius + self.robot.radius) + 2.0 * self.spec.resolution
+        boxes = [self.map_spec]
+        for x, y in ((pose.x, pose.y), (self.goal.x, self.goal.y)):
+            if not self.map_spec.contains_point(x, y):
+                boxes.append(snapped_box(self.map_spec, x - pad, y - pad, x + pad, y + pad))
+        return boxes[0] if len(boxes) == 1 else union_spec(boxes)
+
+    def _costmap(self, spec: GridSpec) -> np.ndarray:
+        """The global costmap on ``spec``: static layer (own map, unknown beyond it) with the laser
+        obstacle layer, inflated."""
+        if self.cost is None or self.cost_spec != spec:
             assert self.map is not None
-            grid = self.map
-            marked = self.laser == LETHAL
-            if marked.any():
-                grid = grid.copy()
-                grid[marked] = OCCUPIED
-            self.cost = costmap(grid, self.spec.resolution, self.robot.radius, self.nav)
+            grid = self.map if spec == self.map_spec else paste(self.map, self.map_spec, spec, UNKNOWN)
+            shared = overlap(self.spec, spec)
+            if shared is not None:
+                marked = self.laser[shared[1]] == LETHAL
+                if marked.any():
+                    grid = grid.copy() if grid is self.map else grid
+                    grid[shared[0]][marked] = OCCUPIED
+            self.cost = costmap(grid, spec.resolution, self.robot.radius, self.nav)
+            self.cost_spec = spec
         return self.cost
 
     def _plan(self, pose: Pose, teammates: list[tuple[float, float]]) -> bool:
         assert self.goal is not None
-        spec = self.spec
+        spec = self._plan_grid(pose)
         start = spec.cell_of(pose.x, pose.y)
         goal = spec.cell_of(self.goal.x, self.goal.y)
-        cost = self._costmap()
+        cost = self._costmap(spec)
         reach = int(math.ceil((self.robot.radius + spec.resolution) / spec.resolution))
         window = cost[max(start[0] - reach, 0):start[0] + reach + 1,
                       max(start[1] - reach, 0):start[1] + reach + 1]
@@ -182,7 +229,7 @@ class Navigator:
             cost = cost.copy()
             self._free_footprint(cost, start, reach)
             for x, y in teammates:
-                self._mark_disc(cost, x, y, 2.0 * self.robot.radius)
+                self._mark_disc(cost, spec, x, y, 2.0 * self.robot.radius)
         self.plans += 1
         cells = plan(cost, start, goal)
         if cells is None:
@@ -190,7 +237,7 @@ class Navigator:
         xs, ys = spec.point_of(cells[:, 0], cells[:, 1])
         path = np.stack([xs, ys], axis=1)
         path[-1] = (self.goal.x, self.goal.y)
-        self.path, self.path_cells, self.index = path, cells, 0
+        self.path, self.path_cells, self.index, self.plan_spec = path, cells, 0, spec
         return True
 
     def _free_footprint(self, cost: np.ndarray, start: tuple[int, int], reach: int) -> None:
@@ -199,8 +246,8 @@ class Navigator:
         window = cost[r0:start[0] + reach + 1, c0:start[1] + reach + 1]
         window[~np.isfinite(window)] = self.nav.unknown_cost
 
-    def _mark_disc(self, cost: np.ndarray, x: float, y: float, radius: float) -> None:
-        spec = self.spec
+    @staticmethod
+    def _mark_disc(cost: np.ndarray, spec: GridSpec, x: float, y: float, radius: float) -> None:
         r_lo, c_lo = spec.cell_of(x - radius, y - radius)
         r_hi, c_hi = spec.cell_of(x + radius, y + radius)
         r_lo, c_lo = max(r_lo, 0), max(c_lo, 0)

@@ -3,7 +3,14 @@
 The costmap follows costmap_2d + navfn: cells whose clearance to a known obstacle is below the
 inscribed radius are lethal; within the inflation radius the cost decays as
 ``252 exp(-cost_scaling (clearance - inscribed))``; navfn turns a costmap value ``c`` into a step cost
-``neutral + 0.8 c``; unknown cells are traversable at ``unknown_cost`` (navfn ``allow_unknown``).
+``neutral + 0.8 c``. An unknown cell costs what a free cell there costs, or ``unknown_cost`` if
+that is more. The default ``unknown_cost`` is the neutral cost, so unknown costs like free: in the
+seed's global costmap (pre-Hydro parameters: static layer, obstacle layer, inflation) the static
+layer writes NO_INFORMATION for unknown (static_layer.cpp:153-154), but the obstacle layer, with
+``track_unknown_space`` unset (false), starts FREE everywhere (obstacle_layer.cpp:62-67) and
+``updateWithMax`` writes it wherever the master holds NO_INFORMATION (costmap_layer.cpp:76-84);
+the inflation layer then inflates over those cells as over free ones. ``unknown_cost = 253`` is
+navfn's ``allow_unknown`` cost for a costmap that keeps NO_INFORMATION.
 Clearance is measured from a cell's centre to the nearest occupied cell's *edge* (centre distance
 minus half a cell), so a path through non-lethal cells keeps the robot's disc off mapped walls.
 """
@@ -41,13 +48,15 @@ def costmap(grid: np.ndarray, resolution: float, radius: float, nav: NavConfig) 
         grid: int8 (rows, cols) occupancy map (-1 / 0 / 100).
         resolution: [m].
         radius: inscribed radius of the robot [m].
-        nav: navigation parameters (inflation radius, cost scaling, neutral and unknown costs).
+        nav: navigation parameters (inflation radius, cost scaling, neutral cost, and the least
+            cost of an unknown cell).
     """
     dist = clearance(grid, resolution)
     inflated = _INFLATED_MAX * np.exp(-nav.cost_scaling * np.maximum(dist - radius, 0.0))
     inflated[dist > nav.inflation_radius] = 0.0
     cost = nav.neutral_cost + _NAVFN_FACTOR * inflated.astype(np.float64)
-    cost[grid == UNKNOWN] = nav.unknown_cost
+    unknown = grid == UNKNOWN
+    cost[unknown] = np.maximum(cost[unknown], nav.unknown_cost)
     cost[dist < radius] = np.inf
     return cost
 

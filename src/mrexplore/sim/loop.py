@@ -4,8 +4,12 @@ Each physics step of ``dt`` simulated seconds: (1) move every robot under its li
 into walls or teammates; (2) sense and map where the scan trigger fires; (3) publish robot maps every
 ``map_update_interval``; (4) merge at ``merge_hz``; (5) let the strategy decide at its ``rate_hz``;
 (6) navigate: plan, follow, update goal statuses; (7) evaluate at ``eval_hz`` and apply the stop rule
-(:mod:`mrexplore.sim.stop`). Rates are whole numbers of steps (periods are rounded to the step).
-Time is simulated time; wall time is measured apart and reported only.
+(:mod:`mrexplore.sim.stop`). A periodic phase fires at the first step at or after each multiple
+of its period (:mod:`mrexplore.sim.schedule`): nothing is rounded. Time is simulated time; wall
+time is measured apart and reported only. Each robot's published map has its own geometry (its
+gmapping extent, :mod:`mrexplore.robot.mapping`), all on the world grid's lattice; the merged map
+is their union over the bounding box (``merged_spec``), and the evaluator reads it on the truth's
+cells.
 
 Extension points (``docs/extending.md``): the sensor (:mod:`mrexplore.sim.sensors`), the
 observation model (:mod:`mrexplore.sim.observe`), per-robot liveness (:meth:`Simulation.take_out`:
@@ -29,15 +33,16 @@ from mrexplore.config import Scenario
 from mrexplore.errors import InputError, StrategyError
 from mrexplore.evaluation.metrics import Explorable, Trace
 from mrexplore.evaluation.record import Evidence, run_record
-from mrexplore.grid import FREE, OCCUPIED, OccupancyMap, Point, Pose
+from mrexplore.grid import FREE, OCCUPIED, GridSpec, OccupancyMap, Point, Pose
 from mrexplore.robot.mapping import RobotMap
-from mrexplore.robot.merge import IDENTITY, Merger
+from mrexplore.robot.merge import merge_aligned, paste
 from mrexplore.robot.navigation import STOP, Command, Navigator
 from mrexplore.robot.status import GoalStatus
 from mrexplore.sim.kinematics import disc_hits_cells, discs_overlap, integrate, limit_velocity
 from mrexplore.sim.observe import FullKnowledge, ObservationModel
 from mrexplore.sim.raycast import RayCaster
 from mrexplore.sim.scan import Scan
+from mrexplore.sim.schedule import Periodic
 from mrexplore.sim.sensors import make_sensor
 from mrexplore.sim.stop import StopRule
 from mrexplore.strategies import Strategy, TeamInfo, get_spec, make_strategy
@@ -77,12 +82,13 @@ class RunResult:
     robot_maps: list[np.ndarray] = field(default_factory=list)
     merged: np.ndarray | None = None
     start_poses: tuple[Pose, ...] = ()
+    robot_specs: list[GridSpec] = field(default_factory=list)  # geometry of each robot map
+    merged_spec: GridSpec | None = None  # geometry of ``merged`` (None: the truth's)
 
 
-def _every(period_s: float, dt: float, what: str) -> int:
-    if not period_s > 0:
-        raise InputError(f"{what} must be positive, got {period_s}")
-    return max(1, int(round(period_s / dt)))
+def _period(rate_hz: float) -> float:
+    """[s] of a rate [Hz] (a rate that is not positive gives a period Periodic refuses)."""
+    return 1.0 / rate_hz if rate_hz > 0 else math.nan
 
 
 class Simulation:
@@ -112,13 +118,14 @@ class Simulation:
         self.strategy_rng = np.random.default_rng(seeds[0])
         self.noise_rngs = [np.random.default_rng(s) for s in seeds[1:]]
         self.sensor = make_sensor(scenario, self.caster)
+        # robot maps are held in the world frame (the start transforms are known and poses exact),
+        # each with its own gmapping extent on the world grid's lattice: merging is slicing
         self.robots = [
-            RobotState(pose=p, belief=RobotMap.empty(spec),
+            RobotState(pose=p, belief=RobotMap.empty(spec, (p.x, p.y), scenario.mapping),
                        nav=Navigator(spec, scenario.robot, scenario.nav, scenario.local, scenario.sim.dt))
             for p in self.starts
         ]
         n = scenario.robots
-        self.merger = Merger(spec, [spec] * n, [IDENTITY] * n)
         self.explorable = Explorable.of(truth.data, [spec.cell_of(p.x, p.y) for p in self.starts])
         truth_known = np.count_nonzero((truth.data == FREE) | (truth.data == OCCUPIED))
         self.thesis_total_m2 = float(truth_known) * spec.resolution**2
@@ -126,17 +133,14 @@ class Simulation:
         self.dt = sim.dt
         if not sim.dt > 0:
             raise InputError(f"sim.dt must be positive, got {sim.dt}")
-        self.publish_every = _every(scenario.mapping.map_update_interval, sim.dt,
-                                    "mapping.map_update_interval")
-        self.merge_every = _every(1.0 / sim.merge_hz if sim.merge_hz > 0 else 0, sim.dt,
-                                  "sim.merge_hz")
-        self.eval_every = _every(1.0 / sim.eval_hz if sim.eval_hz > 0 else 0, sim.dt,
-                                 "sim.eval_hz")
+        self.publish = Periodic(scenario.mapping.map_update_interval, "mapping.map_update_interval")
+        self.merge = Periodic(_period(sim.merge_hz), "sim.merge_hz")
+        self.evaluate = Periodic(_period(sim.eval_hz), "sim.eval_hz")
         rate = float(getattr(self.strategy, "rate_hz", 0.0))
-        self.decide_every = _every(1.0 / rate if rate > 0 else 0, sim.dt, "strategy rate_hz")
+        self.decide = Periodic(_period(rate), f"strategy '{scenario.strategy}' rate_hz")
         # both costmaps take the laser at the controller's rate (local_costmap update_frequency 5 Hz)
-        self.observe_every = _every(scenario.local.sim_period, sim.dt, "local.controller_frequency")
-        self.merged = np.full(spec.shape, -1, dtype=np.int8)
+        self.observe = Periodic(scenario.local.sim_period, "local.controller_frequency")
+        self.merged, self.merged_spec = merge_aligned(self.published_maps(), self.published_specs())
         self.map_stamp = 0
         self.trace = Trace(n_robots=n)
         self.stop_rule = StopRule(sim)
@@ -146,6 +150,9 @@ class Simulation:
     # -- the team as the observation model sees it (TeamView) --------------------------------
     def published_maps(self) -> list[np.ndarray]:
         return [r.belief.published for r in self.robots]
+
+    def published_specs(self) -> list[GridSpec]:
+        return [r.belief.published_spec for r in self.robots]
 
     def poses(self) -> list[Pose]:
         return [r.pose for r in self.robots]
@@ -238,11 +245,11 @@ class Simulation:
     def _publish(self) -> None:
         for robot in self.robots:
             if robot.alive:
-                robot.nav.update_map(robot.belief.publish())
+                robot.nav.update_map(robot.belief.publish(), robot.belief.published_spec)
         self.map_stamp += 1
 
     def _merge(self) -> None:
-        merged = self.merger.merge(self.published_maps())
+        merged, self.merged_spec = merge_aligned(self.published_maps(), self.published_specs())
         merged.flags.writeable = False
         self.merged = merged
         self.map_stamp += 1
@@ -265,7 +272,9 @@ class Simulation:
                 robot.nav.cancel()
                 continue
             point = self._check_goal(name, int(index), goal)
-            if point != robot.nav.goal and self.truth_data[self.spec.cell_of(*point)] != FREE:
+            cell = self.spec.cell_of(*point)
+            if point != robot.nav.goal and (not self.spec.contains_cell(*cell)
+                                            or self.truth_data[cell] != FREE):
                 self.goals_in_walls += 1  # still sent: navigation aborts it, as move_base would
             robot.nav.send_goal(point, robot.pose, t)
 
@@ -275,8 +284,10 @@ class Simulation:
         except (TypeError, ValueError, IndexError):
             raise StrategyError(f"strategy '{name}' returned {goal!r} for robot {index + 1}, "
                                 "not a point (x, y)") from None
-        if not (math.isfinite(x) and math.isfinite(y)) or not self.spec.contains_point(x, y):
-            x0, x1, y0, y1 = self.spec.bounds
+        # the strategy sees the merged map: a goal on it (even beyond the world's outer wall,
+        # where gmapping's map reaches) is sent, as any goal on /map is
+        if not (math.isfinite(x) and math.isfinite(y)) or not self.merged_spec.contains_point(x, y):
+            x0, x1, y0, y1 = self.merged_spec.bounds
             raise StrategyError(f"strategy '{name}' returned goal ({x:.2f}, {y:.2f}) for robot "
                                 f"{index + 1}, off the map (x {x0:g}..{x1:g}, y {y0:g}..{y1:g})")
         return Point(x, y)
@@ -290,7 +301,9 @@ class Simulation:
                                            robot.bumped, robot.v, robot.w)
 
     def _evaluate(self, t: float, progress: ProgressFn | None) -> str | None:
-        correct = self.explorable.correct(self.merged)
+        on_truth = self.merged if self.merged_spec == self.spec else paste(
+            self.merged, self.merged_spec, self.spec)
+        correct = self.explorable.correct(on_truth)
         n = max(self.explorable.count, 1)
         completeness = correct / n
         known = int(np.count_nonzero(self.merged != -1))
@@ -313,11 +326,15 @@ class Simulation:
     def run(self, progress: ProgressFn | None = None) -> RunResult:
         """Run to a stop reason and return the result."""
         n = len(self.robots)
-        team = TeamInfo(n_robots=n, start_poses=tuple(self.starts), spec=self.spec,
+        # what a ROS node knows before the maps arrive: the resolution, the launch file's
+        # initial map boxes, and (for rrt_exploration) the region its operator clicks
+        team = TeamInfo(n_robots=n, start_poses=tuple(self.starts), resolution=self.spec.resolution,
                         robot_radius=self.scenario.robot.radius,
                         sensor_range=min(self.scenario.mapping.used_range,
                                          self.scenario.lidar.range_max),
-                        goal_tolerance=self._goal_tolerance())
+                        goal_tolerance=self._goal_tolerance(),
+                        initial_specs=tuple(r.belief.anchor for r in self.robots),
+                        region=self.spec.bounds)
         error = None
         reason = None
         step = 0
@@ -328,16 +345,16 @@ class Simulation:
                 if step > 0:
                     self._move()
                 self._sense(t)
-                if step % self.publish_every == 0:
+                if self.publish.due(t):
                     self._publish()
-                if step % self.merge_every == 0:
+                if self.merge.due(t):
                     self._merge()
-                if step % self.decide_every == 0:
+                if self.decide.due(t):
                     self._decide(t)
-                if step % self.observe_every == 0:
+                if self.observe.due(t):
                     self._observe(t)
                 self._navigate(t)
-                if step % self.eval_every == 0:
+                if self.evaluate.due(t):
                     reason = self._evaluate(t, progress)
                 step += 1
         except StrategyError as exc:
@@ -353,6 +370,8 @@ class Simulation:
             trace=self.trace, stop_at=sc.sim.stop_at,
             distances=tuple(r.distance for r in self.robots), merged=self.merged,
             robot_maps=tuple(robot_maps), truth=self.world.truth.data,
+            merged_spec=self.merged_spec, robot_specs=tuple(self.published_specs()),
+            truth_spec=self.spec,
             resolution=self.spec.resolution, explorable_cells=self.explorable.count,
             thesis_total_m2=self.thesis_total_m2,
             goals_in_walls=self.goals_in_walls,
@@ -364,7 +383,8 @@ class Simulation:
                       "scenario": sc.to_dict()}
         metrics = run_record(identity, reason, error, evidence, provenance)
         return RunResult(scenario=sc, metrics=metrics, trace=self.trace, truth=self.world.truth,
-                         robot_maps=robot_maps, merged=self.merged, start_poses=self.starts)
+                         robot_maps=robot_maps, merged=self.merged, start_poses=self.starts,
+                         robot_specs=self.published_specs(), merged_spec=self.merged_spec)
 
 
 def run(scenario: Scenario, *, progress: ProgressFn | None = None,

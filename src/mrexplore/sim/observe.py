@@ -22,10 +22,11 @@ class TeamView(Protocol):
     """The simulator's state that an observation is made from (per-robot sequences)."""
 
     merged: np.ndarray
+    merged_spec: GridSpec  # geometry of ``merged``
     map_stamp: int
-    spec: GridSpec
 
     def published_maps(self) -> Sequence[np.ndarray]: ...
+    def published_specs(self) -> Sequence[GridSpec]: ...
     def poses(self) -> Sequence[Pose]: ...
     def goals(self) -> Sequence[Point | None]: ...
     def statuses(self) -> Sequence[GoalStatus]: ...
@@ -45,6 +46,6 @@ class FullKnowledge:
         return Observation(
             time=t, merged=view.merged, robot_maps=tuple(view.published_maps()),
             poses=tuple(view.poses()), goals=tuple(view.goals()),
-            statuses=tuple(view.statuses()), spec=view.spec, map_stamp=view.map_stamp,
-            alive=tuple(view.alive()),
+            statuses=tuple(view.statuses()), spec=view.merged_spec, map_stamp=view.map_stamp,
+            alive=tuple(view.alive()), robot_specs=tuple(view.published_specs()),
         )

@@ -7,7 +7,13 @@ the clock, and it publishes goals (``move_base_simple/goal``). It never sees the
 The simulation calls :meth:`Strategy.reset` once, then :meth:`Strategy.decide` every ``1 / rate_hz``
 simulated seconds. ``decide`` returns only the goals that *change*: ``{robot_index: Point}`` sends a
 new goal, ``{robot_index: None}`` cancels the robot's goal, a robot left out keeps what it has.
-Sending a robot the goal it already has is allowed and changes nothing.
+Sending the goal a robot already has re-sends it: navigation restarts it, as move_base does (the
+goal under way ends PREEMPTED, the plan is made anew, the patience and oscillation clocks
+restart). A strategy that means "keep going" leaves the robot out.
+
+Maps have their own geometry: each robot's published map has the extent and origin of its
+gmapping map (``Observation.robot_specs``), the merged map is their union
+(``Observation.spec``); all lie on one lattice of ``TeamInfo.resolution`` cells.
 
 A strategy must be deterministic given the generator passed to ``reset`` and must keep its state
 between calls; it must not read a global random state. Check a strategy with
@@ -28,6 +34,7 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 
 from mrexplore.grid import GridSpec, Point, Pose
+from mrexplore.robot.merge import paste
 from mrexplore.robot.status import GoalStatus
 
 __all__ = ["HOOKS", "DebugOutput", "GoalStatus", "Observation", "Strategy",
@@ -41,36 +48,49 @@ class TeamInfo:
     Attributes:
         n_robots: team size.
         start_poses: each robot's start pose in the world frame.
-        spec: geometry of every map in the observations (robot maps and merged map).
+        resolution: [m] cell size of every map (gmapping ``delta``).
         robot_radius: [m].
         sensor_range: usable lidar range [m] (what the mapper integrates).
         goal_tolerance: [m] distance at which navigation reports SUCCEEDED.
+        initial_specs: each robot's first map geometry (gmapping's ``xmin``..``ymax`` box around
+            its start), as a node could read from the launch file; empty when not given.
+        region: ``(x_min, x_max, y_min, y_max)`` [m], the area an operator marks out for the
+            detectors that need one (rrt_exploration's points clicked in RViz); None when not
+            given. It is not map geometry: the maps' extents are in the observations. A ROS
+            node knows no more of the world than this before its maps arrive.
     """
 
     n_robots: int
     start_poses: tuple[Pose, ...]
-    spec: GridSpec
+    resolution: float
     robot_radius: float
     sensor_range: float
     goal_tolerance: float
+    initial_specs: tuple[GridSpec, ...] = ()
+    region: tuple[float, float, float, float] | None = None
 
 
 @dataclass(frozen=True)
 class Observation:
     """One snapshot of what the exploration nodes can read, at simulated time ``time``.
 
-    Arrays are read-only views (int8, ``spec.shape``; -1 unknown, 0 free, 100 occupied).
+    Arrays are read-only views (int8; -1 unknown, 0 free, 100 occupied); ``merged`` has
+    ``spec.shape``, ``robot_maps[i]`` has ``robot_specs[i].shape``. Maps of different geometry
+    share one lattice: :meth:`robot_map_on` puts a robot map on the merged map's cells.
 
     Attributes:
         time: simulated time [s].
-        merged: the merged map (thesis 4.4), refreshed at the merge rate.
+        merged: the merged map (thesis 4.4), refreshed at the merge rate: the union of the robot
+            maps, over the bounding box of their extents (it grows during a run).
         robot_maps: each robot's *published* map, refreshed every map_update_interval.
         poses: each robot's pose.
         goals: each robot's current goal, or None.
         statuses: each robot's navigation status.
-        spec: geometry of the maps.
+        spec: geometry of ``merged``.
         map_stamp: a counter that grows whenever ``merged`` or any robot map changes, so a
             strategy can skip work when nothing new arrived.
+        alive: whether each robot takes part (empty: all do).
+        robot_specs: geometry of each robot map (empty: every map has ``spec``'s geometry).
     """
 
     time: float
@@ -82,6 +102,17 @@ class Observation:
     spec: GridSpec
     map_stamp: int = 0
     alive: tuple[bool, ...] = ()
+    robot_specs: tuple[GridSpec, ...] = ()
+
+    def robot_spec(self, index: int) -> GridSpec:
+        """Geometry of ``robot_maps[index]``."""
+        return self.robot_specs[index] if self.robot_specs else self.spec
+
+    def robot_map_on(self, index: int, spec: GridSpec | None = None) -> np.ndarray:
+        """Robot ``index``'s published map on the cells of ``spec`` (default: the merged map's),
+        unknown where the robot's map does not reach (a new array)."""
+        target = self.spec if spec is None else spec
+        return paste(self.robot_maps[index], self.robot_spec(index), target)
 
     def is_alive(self, index: int) -> bool:
         """Whether robot ``index`` still takes part in the run (all robots do unless a fault

@@ -96,7 +96,7 @@ class Nearest:
     def _cost(self, merged: np.ndarray) -> np.ndarray:
         """Step costs over known free space with clearance; unknown and walls are impassable."""
         assert self.team is not None
-        res = self.team.spec.resolution
+        res = self.team.resolution
         cost = np.ones(merged.shape)
         cost[(merged == UNKNOWN) | (merged == OCCUPIED)] = np.inf
         cost[clearance(merged, res) < self.params.clearance] = np.inf

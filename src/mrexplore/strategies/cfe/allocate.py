@@ -41,7 +41,9 @@ class Candidate(NamedTuple):
 
     Attributes:
         row, col: the goal cell in the merged grid.
-        x, y: its centre [m] (the goal sent to navigation).
+        x, y: the goal sent to navigation [m]: the cell's centre, or with ``Weights.corner_goals``
+            its lower-left corner in float32, as the original's ``coordToPoint``
+            (``originx_ + cx * resolution`` in ``float``, environment.cpp:766-779).
         ig: normalised information gain.
         free, nonfree, oob: path length [cells] through free, non-free and off-map cells.
         cost: normalised path cost in [0, 1].
@@ -76,6 +78,22 @@ class Weights(NamedTuple):
     damping: float  # pose damping distance [m]; 0 disables the damping
     diag: float  # merged grid diagonal [cells]
     planned: bool = False  # cost along the cheapest path on the merged map, not the straight line
+    corner_goals: bool = False  # goals at the cell's lower-left corner in float32 (coordToPoint)
+
+
+def corner_point(spec: GridSpec, row: int, col: int) -> tuple[float, float]:
+    """The original's ``coordToPoint``: a cell's lower-left corner computed in float32 [m].
+
+    Examples:
+        >>> s = GridSpec(rows=4, cols=4, resolution=0.1, origin_x=-12.3, origin_y=0.0)
+        >>> corner_point(s, 0, 3)
+        (-12.0, 0.0)
+    """
+    f32 = np.float32
+    res = f32(spec.resolution)
+    x = f32(spec.origin_x) + f32(col) * res
+    y = f32(spec.origin_y) + f32(row) * res
+    return float(x), float(y)
 
 
 def project_to_border(
@@ -317,6 +335,8 @@ def rank(
         gd, pd, d = discounts(Point(x, y), me, team_goals, team_poses, weights.radius,
                               weights.damping)
         u = utility(cost, ig, d, weights)
+        if weights.corner_goals:
+            x, y = corner_point(spec, row, col)
         out.append(Candidate(row, col, x, y, ig, free, nonfree, oob, cost, gd, pd, d, u))
     out.sort(key=lambda c: -c.utility)  # stable: ties keep (col, row) order
     return out

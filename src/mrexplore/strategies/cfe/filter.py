@@ -3,8 +3,9 @@
 As the seed's ``assigner.cpp`` really behaves (``reference/cfe_as_implemented.md`` 4.3):
 
 1. Every detector's centroid list is gathered (identical points collapse later, in step 3).
-2. Each centroid is checked against each robot's own published map in turn, when its cell lies
-   in that map:
+2. Each centroid is checked against each robot's own published map in turn, on that map's own
+   geometry (its gmapping extent and origin), when its cell lies in that map (a centroid outside
+   a robot's map passes that robot's check, as the original's ``inMap`` test):
 
    * **Gradient walk** (``isFrontier``): step ``walk_steps`` cells forward along the centroid's
      gradient, then ``walk_steps`` back from the start. A visited cell with a Sobel magnitude above
@@ -26,6 +27,12 @@ As the seed's ``assigner.cpp`` really behaves (``reference/cfe_as_implemented.md
 
 The caller keeps the last non-empty result (the assigner publishes only non-empty lists).
 Off-grid neighbours count as unknown (see :mod:`mrexplore.strategies.cfe.detect`).
+
+A centroid the detector pushed past a building's outer wall lies, on gmapping's maps, in unknown
+cells a few cells beyond the wall and inside the robot maps (they reach 10 m or more past every
+wall seen): the walk's legs cross the wall's Sobel band (above ``upper_thres``) and drop it, as
+in the original. (On maps that end at the outer wall such a centroid would lie off every map,
+pass the filter, and be projected by the allocator onto the border, into the wall.)
 """
 
 from __future__ import annotations
@@ -133,10 +140,14 @@ def excluded(
     return bool(unknown_count[row, col] <= unknown_thres)
 
 
+def _specs(spec: GridSpec | Sequence[GridSpec], n: int) -> list[GridSpec]:
+    return [spec] * n if isinstance(spec, GridSpec) else list(spec)
+
+
 def check_against_maps(
     centroids: Sequence[Centroid],
     robot_maps: Sequence[np.ndarray],
-    spec: GridSpec,
+    spec: GridSpec | Sequence[GridSpec],
     *,
     walk_steps: int,
     frontier_thres: float,
@@ -145,18 +156,21 @@ def check_against_maps(
 ) -> tuple[list[Centroid], list[tuple[Centroid, int, str]]]:
     """Step 2: check each centroid against each robot map in turn (first rejection drops it).
 
+    Args:
+        spec: the geometry of every robot map, or of each in turn.
+
     Returns:
         ``(survivors, dropped)`` as in :class:`FilterResult`.
     """
     alive = list(centroids)
     dropped: list[tuple[Centroid, int, str]] = []
-    for index, grid in enumerate(robot_maps):
+    for index, (grid, own) in enumerate(zip(robot_maps, _specs(spec, len(robot_maps)), strict=True)):
         magnitude = sobel_magnitude(grid)
         unknown_count = unknown_neighbours(grid)
         kept = []
         for centroid in alive:
-            row, col = spec.cell_of(centroid.x, centroid.y)
-            if not spec.contains_cell(row, col):
+            row, col = own.cell_of(centroid.x, centroid.y)
+            if not own.contains_cell(row, col):
                 kept.append(centroid)
                 continue
             cell = gradient_walk(magnitude, row, col, centroid.grad, walk_steps, upper_thres)
@@ -213,7 +227,7 @@ def merge_centroids(
 def filter_centroids(
     centroids: Sequence[Centroid],
     robot_maps: Sequence[np.ndarray],
-    spec: GridSpec,
+    spec: GridSpec | Sequence[GridSpec],
     *,
     walk_steps: int,
     frontier_thres: float,
@@ -226,8 +240,8 @@ def filter_centroids(
 
     Args:
         centroids: every detector's centroids.
-        robot_maps: int8 (rows, cols) published map of each robot, all of ``spec``'s geometry.
-        spec: geometry of the maps.
+        robot_maps: int8 published map of each robot.
+        spec: geometry of every robot map, or of each robot map in turn.
         walk_steps, frontier_thres, upper_thres, unknown_thres: see :func:`check_against_maps`.
         cluster_rad_m, cluster_grad: see :func:`merge_centroids`.
     """

@@ -17,9 +17,12 @@ thesis text; see ``reference/cfe_as_implemented.md`` section 4. Per decision (``
    recovery. Every ``distrate`` iterations the distance travelled in the window is checked; under
    ``stuck_dist`` the robot skips re-ranking that iteration and re-selects at once from the previous
    ranking (no blacklist). Taking a goal *pops* it from the ranking, and an empty new ranking keeps
-   the old one. Robot ``k`` (0-based) starts once it has seen at least ``k`` teammates' goals. No
-   explicit goal-reached test: the goal is re-sent every iteration (here: returned only when it
-   differs from the robot's current goal), and it changes at the next re-selection.
+   the old one. Robot ``k`` (0-based) starts once it has seen at least ``k`` teammates' goals
+   (``goalReceived``, robot.h:71, is never initialised and read at robot.cpp:312: modelled as the
+   common outcome, false, so the wait applies; the seed's logs show the stagger r1 < r2 < r3). No
+   explicit goal-reached test: the goal is re-sent every iteration (``resend_goals``;
+   Planner.cpp:117-124 calls ``sendGoal`` at every iteration that has a goal, and move_base
+   restarts it each time), and it changes at the next re-selection.
 
 Teammates' goals are the last goal each teammate published (``obs.goals``, remembered when the
 navigation drops one, as the original's ``teamGoalPose`` never forgets); they and the poses come
@@ -43,6 +46,14 @@ Robots standing where those two rankings flip swap goals back and forth.
 With ``ros_int_params`` the original's C++ ``int`` fields are reproduced: ``search_radius`` is
 read into an ``int`` (roscpp rounds 7.5 to 8 m), the pose damping distance is ``search_radius / 4``
 in integer division, and the map diagonal is truncated to whole cells.
+
+The cost normaliser is the diagonal [cells] of the merged map this decision receives
+(``EP.maxDist = sqrt(envWidth^2 + envHeight^2)`` from the received map's width and height,
+environment.cpp:177, 187): the union of gmapping maps, so it grows during a run. The filter's list
+reaches the allocator ``filter_latency`` iterations late: each robot publishes its centroids,
+the assigner filters them in its own loop and the robot reads the list at its next ``spinOnce``
+(environment.cpp:953-1013, assigner.cpp:374-434). Goals are cell corners in float32
+(``goal_point``, environment.cpp:766-779).
 """
 
 from __future__ import annotations
@@ -108,6 +119,16 @@ class CFEParams:
                                        "8 m), damping info_rad/4 integer-divided, diagonal "
                                        "truncated")
     debug_plot_every: int = param(10, "with enable_debug: draw every N-th decision (0: never)", ge=0)
+    resend_goals: bool = param(True, "return every robot's goal at every iteration, changed or not "
+                               "(Planner.cpp:117-124 sendGoal each iteration; navigation restarts "
+                               "a re-sent goal as move_base does); False: only changed goals")
+    filter_latency: int = param(1, "[iterations] age of the filter's list the allocator ranks: "
+                                "the assigner filters centroids published in earlier iterations and "
+                                "the robot reads its list at the next spinOnce (environment.cpp:"
+                                "953-1013); 0: this iteration's", ge=0, le=10)
+    goal_point: str = param("corner", "where in its cell a goal is sent: 'corner' (lower-left, "
+                            "float32, the original's coordToPoint, environment.cpp:766-779) or "
+                            "'centre'", choices=("corner", "centre"))
 
 
 # Goals closer than this [m] are the same goal (re-sending it would change nothing).
@@ -176,7 +197,8 @@ def ros_int(value: float) -> int:
 
 
 def allocator_weights(params: CFEParams, spec: GridSpec) -> Weights:
-    """The allocator constants for maps of ``spec``'s geometry."""
+    """The allocator constants for a merged map of ``spec``'s geometry (the cost normaliser is
+    its diagonal in cells)."""
     diag = math.hypot(spec.cols, spec.rows)
     if params.ros_int_params:
         radius = float(ros_int(params.info_rad))
@@ -186,7 +208,7 @@ def allocator_weights(params: CFEParams, spec: GridSpec) -> Weights:
         radius, damping = params.info_rad, params.info_rad / 4.0
     return Weights(params.obs_mult, params.oob_mult, params.c_weight, params.d_weight,
                    params.i_weight, max(radius, 1e-9), damping, max(diag, 1.0),
-                   params.cost_path == "planned")
+                   params.cost_path == "planned", params.goal_point == "corner")
 
 
 @dataclasses.dataclass
@@ -225,7 +247,8 @@ class CFE:
         """Start a run; CFE draws no random numbers (``rng`` is kept for the contract)."""
         self._team = team
         self._rng = rng
-        self._weights = allocator_weights(self.params, team.spec)
+        self._weights_of: dict[GridSpec, Weights] = {}
+        self._lists: list[list[Centroid]] = []  # the filter's lists on their way to the robots
         self._modules = [_Module(distcounter=self.params.distrate - 1)
                          for _ in range(team.n_robots)]
         self._team_goals: list[Point | None] = [None] * team.n_robots
@@ -255,7 +278,8 @@ class CFE:
             if module.has_goal and module.goal is not None:
                 goal = Point(module.goal.x, module.goal.y)
                 current = obs.goals[i]
-                if current is None or math.dist(current, goal) > _SAME_GOAL_M:
+                if (self.params.resend_goals or current is None
+                        or math.dist(current, goal) > _SAME_GOAL_M):
                     changes[i] = goal
             robots_debug.append(info)
         if self._debug is not None:
@@ -270,14 +294,25 @@ class CFE:
             obs.merged, obs.spec, frontier_thres=p.frontier_thres, upper_thres=p.upper_thres,
             cluster_rad=p.cluster_rad, cluster_size=p.cluster_size,
             unknown_cell_thres=p.unknown_cell_thres))
+        specs = [obs.robot_spec(i) for i in range(len(obs.robot_maps))]
         filtered = self._cached("filter", [obs.merged, *obs.robot_maps], lambda: filter_centroids(
-            detection.centroids, obs.robot_maps, obs.spec, walk_steps=p.walk_steps,
+            detection.centroids, obs.robot_maps, specs, walk_steps=p.walk_steps,
             frontier_thres=p.frontier_thres, upper_thres=p.upper_thres,
             unknown_thres=p.unknown_thres, cluster_rad_m=p.cluster_rad_m,
             cluster_grad=p.cluster_grad))
-        if filtered.merged:
-            self._assigned = list(filtered.merged)
+        self._lists.append(list(filtered.merged))
+        if len(self._lists) > p.filter_latency:
+            arrived = self._lists.pop(0)
+            if arrived:  # the assigner publishes only non-empty lists
+                self._assigned = arrived
         return detection, filtered
+
+    def _weights(self, spec: GridSpec) -> Weights:
+        """The allocator constants for this decision's merged map."""
+        weights = self._weights_of.get(spec)
+        if weights is None:
+            weights = self._weights_of[spec] = allocator_weights(self.params, spec)
+        return weights
 
     def _cached(self, key: str, arrays: list[np.ndarray], compute):
         """``compute()``, reused while ``arrays`` hold the same contents as last time."""
@@ -315,7 +350,7 @@ class CFE:
             detection.unknown_count, validate=not own, frontier_thres=p.frontier_thres,
             upper_thres=p.upper_thres, unknown_cell_thres=p.unknown_cell_thres)
         goals, poses = self._teammates(i, obs)
-        return rank(targets, obs.merged, obs.spec, me, goals, poses, self._weights)
+        return rank(targets, obs.merged, obs.spec, me, goals, poses, self._weights(obs.spec))
 
     def _step_module(self, i: int, obs: Observation, detection: Detection) -> dict[str, Any]:
         """``Robot::explore`` + ``setNewGoal`` for robot ``i``; returns its debug record."""

@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from scipy import ndimage
 
-from mrexplore.grid import FREE, Point
+from mrexplore.grid import FREE, GridSpec, Point
 from mrexplore.params import ParameterError, param
 from mrexplore.strategies.base import Observation, StrategySpec, TeamInfo
 from mrexplore.strategies.rrt.assign import Assigner
@@ -181,31 +181,42 @@ class RRTExploration:
         """Create the trees once the first maps arrived (the detectors wait for a map)."""
         assert self.team is not None
         p, team = self.params, self.team
-        region = team.spec.bounds
-        root = self._root(obs.merged, obs, team.start_poses[0])
+        region = team.region if team.region is not None else obs.spec.bounds  # the clicked area
+        root = self._root(obs.merged, obs.spec, team.start_poses[0])
         self.global_tree = RRTDetector(root, p.Geta, region, self._rngs[0], local=False,
                                        rebuild_every=p.kd_rebuild_every)
         self.local_trees = []
         for i in range(team.n_robots):
             start = root
             if p.local_initial_root == "pose":
-                start = self._root(self._tree_map(obs, i), obs, team.start_poses[i])
+                start = self._root(*self._tree_map(obs, i), team.start_poses[i])
             self.local_trees.append(RRTDetector(start, p.eta, region, self._rngs[i + 1],
                                                 local=True, rebuild_every=p.kd_rebuild_every))
 
-    def _root(self, grid: np.ndarray, obs: Observation, pose) -> np.ndarray:
+    def _root(self, grid: np.ndarray, spec: GridSpec, pose) -> np.ndarray:
         """The start point itself, or the nearest free cell centre when ``root_on_free``."""
         point = np.array([pose[0], pose[1]], dtype=float)
         if not self.params.root_on_free:
             return point
-        cell = obs.spec.cell_of(point[0], point[1])
-        if not obs.spec.contains_cell(*cell) or grid[cell] == FREE or not (grid == FREE).any():
+        cell = spec.cell_of(point[0], point[1])
+        if not spec.contains_cell(*cell) or grid[cell] == FREE or not (grid == FREE).any():
             return point
         _, (rows, cols) = ndimage.distance_transform_edt(grid != FREE, return_indices=True)
-        return np.array(obs.spec.point_of(rows[cell], cols[cell]), dtype=float)
+        return np.array(spec.point_of(rows[cell], cols[cell]), dtype=float)
 
-    def _tree_map(self, obs: Observation, i: int) -> np.ndarray:
-        return obs.robot_maps[i] if self.params.local_tree_map == "own" else obs.merged
+    def _tree_map(self, obs: Observation, i: int) -> tuple[np.ndarray, GridSpec]:
+        """The map robot ``i``'s local tree grows on, with its own geometry."""
+        if self.params.local_tree_map == "own":
+            return obs.robot_maps[i], obs.robot_spec(i)
+        return obs.merged, obs.spec
+
+    @staticmethod
+    def _robot_maps_on_merged(obs: Observation) -> tuple[np.ndarray, ...]:
+        """Each robot map on the merged map's cells (the filter tests them with its geometry;
+        the merged map covers every robot map, so nothing is lost)."""
+        if not obs.robot_specs or all(s == obs.spec for s in obs.robot_specs):
+            return obs.robot_maps
+        return tuple(obs.robot_map_on(i) for i in range(len(obs.robot_maps)))
 
     def decide(self, obs: Observation) -> dict[int, Point | None]:
         """Detect, filter and assign for one period; returns the goals sent in it."""
@@ -219,7 +230,8 @@ class RRTExploration:
         self.detections = self._detect(obs, n_iter)
         if self.filter_clock is None or self.assigner_clock is None:
             self.filter.add(self.detections)
-            published = self.filter.cycle(obs.merged, obs.robot_maps, obs.spec, obs.map_stamp)
+            published = self.filter.cycle(obs.merged, self._robot_maps_on_merged(obs), obs.spec,
+                                          obs.map_stamp)
             goals = self.assigner.tick(obs, published)
         else:
             begin = self._period_begin
@@ -230,8 +242,8 @@ class RRTExploration:
             times = begin + (self._detected_at + self._rngs[-1].random(len(self.detections))) * step
             order = np.argsort(times, kind="stable")
             self.filter_clock.add(self.detections[order], times[order])
-            self.filter_clock.advance(obs.time, obs.merged, obs.robot_maps, obs.spec,
-                                      obs.map_stamp)
+            self.filter_clock.advance(obs.time, obs.merged, self._robot_maps_on_merged(obs),
+                                      obs.spec, obs.map_stamp)
             goals = self.assigner_clock.advance(obs, self.filter_clock)
         if self._debug is not None:
             self._debug.observe(self, obs, goals)
@@ -268,9 +280,9 @@ class RRTExploration:
         trees = [self.global_tree, *self.local_trees]
         found = [self.global_tree.run(obs.merged, obs.spec, n_iter, (0.0, 0.0), p.oob_value)]
         for i, tree in enumerate(self.local_trees):
-            grid = self._tree_map(obs, i)
+            grid, spec = self._tree_map(obs, i)
             home = (obs.poses[i].x, obs.poses[i].y)
-            found.append(tree.run(grid, obs.spec, n_iter, home, p.oob_value))
+            found.append(tree.run(grid, spec, n_iter, home, p.oob_value))
         self._detected_at = np.concatenate([t.detected_at for t in trees])
         return np.concatenate(found)
 
