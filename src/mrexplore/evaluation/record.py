@@ -225,7 +225,8 @@ METRICS: tuple[Metric, ...] = (
     Metric("goals_in_walls", "", "strategy goals sent into a wall (their cell is not free in the "
            "truth); navigation aborts them", lambda e: e.goals_in_walls, summary=True),
     Metric("goals_unreachable", "", "goals navigation aborted because no plan on the robot's "
-           "map reached them", lambda e: e.goals_unreachable, summary=True),
+           "map reached them (a goal re-sent and aborted again counts again)",
+           lambda e: e.goals_unreachable, summary=True),
     Metric("sim_time_s", "s", "simulated time at the end of the run", lambda e: e.end_time,
            summary=True),
     Metric("wall_time_s", "s", "wall-clock time of the run (not a result: machine dependent)",
