@@ -18,12 +18,12 @@ from __future__ import annotations
 import argparse
 import copy
 import pickle
-import platform
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
+from machine_info import machine
 
 from mrexplore.config import LocalPlannerConfig
 from mrexplore.robot.local_costmap import LocalCostmap
@@ -31,18 +31,6 @@ from mrexplore.robot.local_planner import TrajectoryPlanner
 
 # planner attributes that are not its state between calls
 _GRIDS = ("config", "exact", "path_dist", "goal_dist", "_no_cells")
-
-
-def machine() -> str:
-    cpu = platform.processor() or platform.machine()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return f"{cpu}, Python {platform.python_version()}, numpy {np.__version__}, {platform.system()}"
 
 
 def _costmap_state(costmap: LocalCostmap) -> dict:
