@@ -54,22 +54,12 @@ def simulation(starts: str, goals: dict[int, tuple[float, float]], robots: int) 
 
 
 def advance(sim: Simulation, seconds: float, record=None) -> None:
-    """Step ``sim`` through its phases in Simulation.run's order for ``seconds`` of simulated time
-    (no stop rule: the corridor is explored at once)."""
+    """Step ``sim`` for ``seconds`` of simulated time, ignoring the stop rule (the corridor is
+    explored at once); FixedGoals decides at 10 Hz, every step."""
     sim.strategy.reset(None, sim.strategy_rng)
     for step in range(int(round(seconds / sim.dt)) + 1):
         t = step * sim.dt
-        if step > 0:
-            sim._move()
-        sim._sense(t)
-        if sim.publish.due(t):
-            sim._publish()
-        if sim.merge.due(t):
-            sim._merge()
-        sim._decide(t)
-        if sim.observe.due(t):
-            sim._observe(t)
-        sim._navigate(t)
+        sim.step(step)
         if record is not None:
             record(t, sim)
 

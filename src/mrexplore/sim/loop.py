@@ -316,6 +316,26 @@ class Simulation:
         live = [r.nav.status for r in self.robots if r.alive]
         return self.stop_rule.check(t, completeness, correct, live)
 
+    def step(self, step: int, progress: ProgressFn | None = None) -> str | None:
+        """Simulation step ``step`` (0, 1, ...) through every phase, in order; the stop reason of
+        the evaluation if one ran and ended the run, else None. :meth:`run` calls it in a loop."""
+        t = step * self.dt
+        if step > 0:
+            self._move()
+        self._sense(t)
+        if self.publish.due(t):
+            self._publish()
+        if self.merge.due(t):
+            self._merge()
+        if self.decide.due(t):
+            self._decide(t)
+        if self.observe.due(t):
+            self._observe(t)
+        self._navigate(t)
+        if self.evaluate.due(t):
+            return self._evaluate(t, progress)
+        return None
+
     def _goal_tolerance(self) -> float:
         """What the active controller counts as reached: TrajectoryPlannerROS's
         xy_goal_tolerance, or the follower's nav.goal_tolerance."""
@@ -341,21 +361,7 @@ class Simulation:
         try:
             self.strategy.reset(team, self.strategy_rng)
             while reason is None:
-                t = step * self.dt
-                if step > 0:
-                    self._move()
-                self._sense(t)
-                if self.publish.due(t):
-                    self._publish()
-                if self.merge.due(t):
-                    self._merge()
-                if self.decide.due(t):
-                    self._decide(t)
-                if self.observe.due(t):
-                    self._observe(t)
-                self._navigate(t)
-                if self.evaluate.due(t):
-                    reason = self._evaluate(t, progress)
+                reason = self.step(step, progress)
                 step += 1
         except StrategyError as exc:
             reason, error = "error", str(exc)
