@@ -8,8 +8,9 @@ Run it in each checkout to compare (each with its own installed package)::
     python benchmarks/same_metrics.py --compare /tmp/before /tmp/after
 
 ``--rename old=new`` maps a metric key of the older set to its newer name (the seed thesis'
-variants were once called ``seed_*``, now ``thesis_*``). Scenario parameters that only the newer
-set has are listed, not counted as differences. Exit code 1 when any metric differs.
+variants were once called ``seed_*``, now ``thesis_*``). Scenario parameters and metric keys that
+only the newer set has are listed, not counted as differences. ``--set KEY=VALUE`` passes a setting
+to every run (``--set timing.vary=false`` compares against a set made before the variation model). Exit code 1 when any metric differs.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ STRATEGIES = ("cfe", "rrt", "nearest")
 MACHINE = ("wall_time_s", "real_time_factor")
 
 
-def run_all(out: Path, workers: int) -> None:
+def run_all(out: Path, workers: int, settings: list[str]) -> None:
     out.mkdir(parents=True, exist_ok=True)
 
     def one(case: tuple[str, str, str]) -> None:
@@ -35,7 +36,7 @@ def run_all(out: Path, workers: int) -> None:
         name = f"{world}_{start}_{strategy}"
         cmd = [sys.executable, "-m", "mrexplore.cli", "run", "--world", world, "--start", start,
                "--strategy", strategy, "--seed", "1", "--json", "--quiet",
-               "--out", str(out / "runs" / name)]
+               "--out", str(out / "runs" / name)] + [a for kv in settings for a in ("--set", kv)]
         done = subprocess.run(cmd, capture_output=True, text=True, check=False)
         (out / f"{name}.json").write_text(done.stdout)
         if done.returncode != 0:
@@ -53,7 +54,8 @@ def compare(a: Path, b: Path, rename: dict[str, str]) -> int:
         old = json.loads(path.read_text())
         new = json.loads((b / path.name).read_text())
         old = {rename.get(k, k): v for k, v in old.items()}
-        keys = [k for k in sorted(set(old) | set(new)) if k not in (*MACHINE, "scenario")]
+        keys = [k for k in sorted(old) if k not in (*MACHINE, "scenario")]
+        new_keys |= {k for k in new if k not in old}
         diffs = [k for k in keys if old.get(k) != new.get(k)]
         for section, values in old["scenario"].items():
             other = new["scenario"].get(section)
@@ -76,9 +78,11 @@ def main() -> None:
     parser.add_argument("--compare", nargs=2, type=Path, metavar=("A", "B"))
     parser.add_argument("--rename", action="append", default=[], help="old=new metric key")
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                        help="a scenario setting for every run (e.g. timing.vary=false)")
     args = parser.parse_args()
     if args.out:
-        run_all(args.out, args.workers)
+        run_all(args.out, args.workers, args.set)
     if args.compare:
         rename = dict(item.split("=", 1) for item in args.rename)
         sys.exit(compare(*args.compare, rename))

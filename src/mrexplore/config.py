@@ -249,6 +249,30 @@ class LocalPlannerConfig:
 
 
 @dataclasses.dataclass(frozen=True)
+class TimingConfig:
+    """Run-to-run variation of a Gazebo run, drawn from the run's seed (docs/calibration.md)."""
+
+    vary: bool = param(True, "draw the variation below from the run's seed; false: every node "
+                       "ticks exactly from t = 0 and robots start exactly at their poses "
+                       "(deterministic debugging)")
+    wake_sd: float = param(0.075, "[s] standard deviation of each firing of a periodic node "
+                           "(strategy, each robot's map publication, merge, evaluator) around "
+                           "its fixed schedule (ros::Rate wake-up noise; fitted to the logs)",
+                           ge=0.0, le=1.0)
+    random_phase: bool = param(True, "each periodic node's first firing uniform in [0, period): "
+                               "nodes come up at different times")
+    message_delay: float = param(0.0, "[s] delay of a goal (strategy -> navigation) and of a "
+                                 "published map (mapping -> merge) before it is used", ge=0.0,
+                                 le=10.0)
+    settle_xy: float = param(0.0009, "[m] standard deviation, per axis, of where a spawned robot "
+                             "settles around its start pose (fitted to the logs)", ge=0.0,
+                             le=0.1)
+    settle_yaw: float = param(0.0, "[rad] standard deviation of a spawned robot's heading "
+                              "change while it settles (not observable in the logs)", ge=0.0,
+                              le=0.5)
+
+
+@dataclasses.dataclass(frozen=True)
 class SimConfig:
     """The loop: physics step, rates, stop rule."""
 
@@ -269,6 +293,7 @@ SECTIONS: dict[str, type] = {
     "nav": NavConfig,
     "local": LocalPlannerConfig,
     "sim": SimConfig,
+    "timing": TimingConfig,
 }
 
 
@@ -288,6 +313,7 @@ class Scenario:
     nav: NavConfig = NavConfig()
     local: LocalPlannerConfig = LocalPlannerConfig()
     sim: SimConfig = SimConfig()
+    timing: TimingConfig = TimingConfig()
     run_name: str = param("", "run folder name; empty: [WORLD]_[TYPE]_[CODE]_[RUN]")
 
     def check(self) -> Scenario:

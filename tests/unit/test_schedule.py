@@ -41,18 +41,27 @@ def test_a_period_that_is_not_positive_is_refused(period):
         Periodic(period, "sim.merge_hz")
 
 
-def test_jittered_intervals_have_the_asked_spread_and_the_same_seed_repeats():
+def test_wake_up_noise_keeps_the_schedule_and_the_same_seed_repeats():
     def times(seed):
-        clock = Periodic(1.0, "x", jitter=0.1, rng=np.random.default_rng(seed))
-        return [k * 0.01 for k in range(100001) if clock.due(k * 0.01)]
+        clock = Periodic(1.0, "x", wake_sd=0.07, rng=np.random.default_rng(seed))
+        return np.array([k * 0.01 for k in range(100051) if clock.due(k * 0.01)])  # to 1000.5 s
 
     first = times(5)
+    assert len(first) == 1001  # no firing lost or added: the schedule is kept
+    offsets = first - np.arange(len(first))
+    assert offsets[1:].std() == pytest.approx(0.07, abs=0.006)  # k = 0 may not fire early
     gaps = np.diff(first)
-    assert gaps.mean() == pytest.approx(1.0, abs=0.01)
-    assert gaps.std() == pytest.approx(0.1, abs=0.01)  # the 0.01 s step adds ~0.003
-    assert times(5) == first and times(6) != first
+    lag1 = np.corrcoef(gaps[1:], gaps[:-1])[0, 1]
+    assert lag1 == pytest.approx(-0.5, abs=0.08)  # the logs' signature (-0.46)
+    assert np.array_equal(times(5), first) and not np.array_equal(times(6), first)
 
 
-def test_no_jitter_without_a_generator():
+def test_wake_up_noise_never_reorders_the_firings_of_a_short_period():
+    clock = Periodic(0.2, "x", wake_sd=0.5, rng=np.random.default_rng(0))
+    fired = [k * 0.01 for k in range(10001) if clock.due(k * 0.01)]
+    assert len(fired) in (500, 501) and np.all(np.diff(fired) > 0)  # 0, 0.2, ... 100 s
+
+
+def test_no_wake_up_noise_without_a_generator():
     with pytest.raises(ValueError, match="generator"):
-        Periodic(1.0, "x", jitter=0.1)
+        Periodic(1.0, "x", wake_sd=0.1)

@@ -86,6 +86,21 @@ class RunResult:
     merged_spec: GridSpec | None = None  # geometry of ``merged`` (None: the truth's)
 
 
+_TIMING_STREAMS = 0x71A1  # the second entropy word of the variation's streams
+
+
+def _settle(starts: tuple[Pose, ...], timing, rng: np.random.Generator, blocked: np.ndarray,
+            spec: GridSpec, radius: float) -> tuple[Pose, ...]:
+    """Where spawned robots come to rest: each start moved by Gaussian ``settle_xy`` [m] per axis
+    and turned by ``settle_yaw`` [rad]; a robot that would touch a wall stays where it was put."""
+    settled = []
+    for p in starts:
+        dx, dy, dyaw = rng.normal(0.0, 1.0, 3) * (timing.settle_xy, timing.settle_xy, timing.settle_yaw)
+        q = Pose(p.x + float(dx), p.y + float(dy), math.remainder(p.yaw + float(dyaw), math.tau))
+        settled.append(p if disc_hits_cells(blocked, spec, q.x, q.y, radius) else q)
+    return tuple(settled)
+
+
 def _period(rate_hz: float) -> float:
     """[s] of a rate [Hz] (a rate that is not positive gives a period Periodic refuses)."""
     return 1.0 / rate_hz if rate_hz > 0 else math.nan
@@ -106,6 +121,13 @@ class Simulation:
         self.caster = RayCaster(self.blocked, spec)
         self.starts = resolve_starts(self.world, scenario.start, scenario.robots,
                                      scenario.robot.radius, scenario.seed)
+        # the variation of a Gazebo run (scenario.timing), from its own streams: switching it off
+        # leaves every other stream of the run as it was
+        timing = scenario.timing
+        vary = timing.vary
+        streams = iter(np.random.SeedSequence([scenario.seed, _TIMING_STREAMS]).spawn(scenario.robots + 4))
+        self.settled = _settle(self.starts, timing, np.random.default_rng(next(streams)),
+                               self.blocked, spec, scenario.robot.radius) if vary else self.starts
         self.strategy = strategy if strategy is not None else make_strategy(
             scenario.strategy, scenario.strategy_overrides())
         if debug_dir is not None:
@@ -121,9 +143,9 @@ class Simulation:
         # robot maps are held in the world frame (the start transforms are known and poses exact),
         # each with its own gmapping extent on the world grid's lattice: merging is slicing
         self.robots = [
-            RobotState(pose=p, belief=RobotMap.empty(spec, (p.x, p.y), scenario.mapping),
+            RobotState(pose=q, belief=RobotMap.empty(spec, (p.x, p.y), scenario.mapping),
                        nav=Navigator(spec, scenario.robot, scenario.nav, scenario.local, scenario.sim.dt))
-            for p in self.starts
+            for p, q in zip(self.starts, self.settled, strict=True)
         ]
         n = scenario.robots
         self.explorable = Explorable.of(truth.data, [spec.cell_of(p.x, p.y) for p in self.starts])
@@ -133,11 +155,28 @@ class Simulation:
         self.dt = sim.dt
         if not sim.dt > 0:
             raise InputError(f"sim.dt must be positive, got {sim.dt}")
-        self.publish = Periodic(scenario.mapping.map_update_interval, "mapping.map_update_interval")
-        self.merge = Periodic(_period(sim.merge_hz), "sim.merge_hz")
-        self.evaluate = Periodic(_period(sim.eval_hz), "sim.eval_hz")
+
+        def node(period: float, what: str) -> Periodic:
+            """A periodic node, with its phase and wake-up noise when the run varies."""
+            rng = np.random.default_rng(next(streams))
+            Periodic(period, what)  # refuses a period that is not positive, before any draw
+            if not vary:
+                return Periodic(period, what)
+            phase = float(rng.uniform(0.0, period)) if timing.random_phase else 0.0
+            return Periodic(period, what, phase, timing.wake_sd, rng)
+
+        # each robot's gmapping publishes on its own clock
+        self.publishers = [node(scenario.mapping.map_update_interval, "mapping.map_update_interval")
+                           for _ in range(scenario.robots)]
+        self.merge = node(_period(sim.merge_hz), "sim.merge_hz")
+        self.evaluate = node(_period(sim.eval_hz), "sim.eval_hz")
         rate = float(getattr(self.strategy, "rate_hz", 0.0))
-        self.decide = Periodic(_period(rate), f"strategy '{scenario.strategy}' rate_hz")
+        self.decide = node(_period(rate), f"strategy '{scenario.strategy}' rate_hz")
+        self.delay = timing.message_delay if vary else 0.0
+        self._goals_on_the_way: list[tuple[float, int, Point | None]] = []  # (arrival, robot, goal)
+        self._maps_on_the_way: list[tuple[float, int, np.ndarray, GridSpec]] = []
+        # what the other nodes have received of each robot's map (its publication after the delay)
+        self.received = [(r.belief.published, r.belief.published_spec) for r in self.robots]
         # both costmaps take the laser at the controller's rate (local_costmap update_frequency 5 Hz)
         self.observe = Periodic(scenario.local.sim_period, "local.controller_frequency")
         self.merged, self.merged_spec = merge_aligned(self.published_maps(), self.published_specs())
@@ -149,10 +188,11 @@ class Simulation:
 
     # -- the team as the observation model sees it (TeamView) --------------------------------
     def published_maps(self) -> list[np.ndarray]:
-        return [r.belief.published for r in self.robots]
+        """Each robot's map as the other nodes have it (its last publication that arrived)."""
+        return [m for m, _ in self.received]
 
     def published_specs(self) -> list[GridSpec]:
-        return [r.belief.published_spec for r in self.robots]
+        return [spec for _, spec in self.received]
 
     def poses(self) -> list[Pose]:
         return [r.pose for r in self.robots]
@@ -242,11 +282,33 @@ class Simulation:
             points = np.stack([scan.x + r * np.cos(scan.angles), scan.y + r * np.sin(scan.angles)], axis=1)
             robot.nav.observe(robot.pose, (scan.x, scan.y), points, valid)
 
-    def _publish(self) -> None:
-        for robot in self.robots:
-            if robot.alive:
-                robot.nav.update_map(robot.belief.publish(), robot.belief.published_spec)
-        self.map_stamp += 1
+    def _publish(self, t: float) -> None:
+        """Robots whose publication is due refresh their maps; their own navigation takes the map
+        at once, the other nodes after ``timing.message_delay`` (the first map at once: a node
+        starts once it has its first maps)."""
+        published = False
+        for i, robot in enumerate(self.robots):
+            # every gmapping publishes at its first scan (t = 0: the robots' nodes are up before
+            # exploration starts), then on its own clock
+            due = self.publishers[i].due(t)
+            if not (due or t == 0.0) or not robot.alive:
+                continue
+            robot.nav.update_map(robot.belief.publish(), robot.belief.published_spec)
+            self._maps_on_the_way.append((t + (self.delay if t > 0 else 0.0), i, robot.belief.published,
+                                          robot.belief.published_spec))
+            published = True
+        if published:
+            self.map_stamp += 1
+        self._deliver_maps(t)
+
+    def _deliver_maps(self, t: float) -> None:
+        waiting = []
+        for arrival, i, grid, spec in self._maps_on_the_way:
+            if arrival <= t + 1e-9:
+                self.received[i] = (grid, spec)
+            else:
+                waiting.append((arrival, i, grid, spec))
+        self._maps_on_the_way = waiting
 
     def _merge(self) -> None:
         merged, self.merged_spec = merge_aligned(self.published_maps(), self.published_specs())
@@ -265,18 +327,33 @@ class Simulation:
         for index, goal in goals.items():
             if not isinstance(index, (int, np.integer)) or not 0 <= index < len(self.robots):
                 raise StrategyError(f"strategy '{name}' returned a goal for unknown robot {index!r}")
-            robot = self.robots[int(index)]
+            if not self.robots[int(index)].alive:
+                continue
+            point = None if goal is None else self._check_goal(name, int(index), goal)
+            self._goals_on_the_way.append((t + self.delay, int(index), point))
+        self._deliver_goals(t)
+
+    def _deliver_goals(self, t: float) -> None:
+        """Goals whose message has arrived reach their robot's navigation, in the order sent."""
+        if not self._goals_on_the_way:
+            return
+        waiting = []
+        for arrival, index, point in self._goals_on_the_way:
+            if arrival > t + 1e-9:
+                waiting.append((arrival, index, point))
+                continue
+            robot = self.robots[index]
             if not robot.alive:
                 continue
-            if goal is None:
+            if point is None:
                 robot.nav.cancel()
                 continue
-            point = self._check_goal(name, int(index), goal)
             cell = self.spec.cell_of(*point)
             if point != robot.nav.goal and (not self.spec.contains_cell(*cell)
                                             or self.truth_data[cell] != FREE):
                 self.goals_in_walls += 1  # still sent: navigation aborts it, as move_base would
             robot.nav.send_goal(point, robot.pose, t)
+        self._goals_on_the_way = waiting
 
     def _check_goal(self, name: str, index: int, goal) -> Point:
         try:
@@ -323,12 +400,13 @@ class Simulation:
         if step > 0:
             self._move()
         self._sense(t)
-        if self.publish.due(t):
-            self._publish()
+        self._publish(t)
         if self.merge.due(t):
             self._merge()
         if self.decide.due(t):
             self._decide(t)
+        else:
+            self._deliver_goals(t)
         if self.observe.due(t):
             self._observe(t)
         self._navigate(t)
@@ -354,7 +432,7 @@ class Simulation:
                                          self.scenario.lidar.range_max),
                         goal_tolerance=self._goal_tolerance(),
                         initial_specs=tuple(r.belief.anchor for r in self.robots),
-                        region=self.spec.bounds)
+                        region=self.spec.bounds, vary=self.scenario.timing.vary)
         error = None
         reason = None
         step = 0
@@ -371,12 +449,13 @@ class Simulation:
 
     def _result(self, reason: str, error: str | None) -> RunResult:
         sc = self.scenario
-        robot_maps = self.published_maps()
+        robot_maps = [r.belief.published for r in self.robots]  # as published, arrived or not
         evidence = Evidence(
             trace=self.trace, stop_at=sc.sim.stop_at,
             distances=tuple(r.distance for r in self.robots), merged=self.merged,
             robot_maps=tuple(robot_maps), truth=self.world.truth.data,
-            merged_spec=self.merged_spec, robot_specs=tuple(self.published_specs()),
+            merged_spec=self.merged_spec,
+            robot_specs=tuple(r.belief.published_spec for r in self.robots),
             truth_spec=self.spec,
             resolution=self.spec.resolution, explorable_cells=self.explorable.count,
             thesis_total_m2=self.thesis_total_m2,
@@ -386,11 +465,13 @@ class Simulation:
         identity = {"world": self.world.name, "start": sc.start, "strategy": sc.strategy,
                     "robots": sc.robots, "seed": sc.seed, "run_name": sc.name()}
         provenance = {"version": __version__, "start_poses": [list(p) for p in self.starts],
+                      "settled_poses": [list(p) for p in self.settled],
                       "scenario": sc.to_dict()}
         metrics = run_record(identity, reason, error, evidence, provenance)
         return RunResult(scenario=sc, metrics=metrics, trace=self.trace, truth=self.world.truth,
                          robot_maps=robot_maps, merged=self.merged, start_poses=self.starts,
-                         robot_specs=self.published_specs(), merged_spec=self.merged_spec)
+                         robot_specs=[r.belief.published_spec for r in self.robots],
+                         merged_spec=self.merged_spec)
 
 
 def run(scenario: Scenario, *, progress: ProgressFn | None = None,

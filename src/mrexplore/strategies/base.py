@@ -58,6 +58,8 @@ class TeamInfo:
             detectors that need one (rrt_exploration's points clicked in RViz); None when not
             given. It is not map geometry: the maps' extents are in the observations. A ROS
             node knows no more of the world than this before its maps arrive.
+        vary: the run's variation switch (``timing.vary``): when False, a strategy that models
+            timing variation of its own (a start-up delay drawn per run) uses its mean.
     """
 
     n_robots: int
@@ -68,6 +70,7 @@ class TeamInfo:
     goal_tolerance: float
     initial_specs: tuple[GridSpec, ...] = ()
     region: tuple[float, float, float, float] | None = None
+    vary: bool = True
 
 
 @dataclass(frozen=True)

@@ -115,6 +115,13 @@ class CFEParams:
                              "(its computation); 0.74 Hz = 1.35 s, the observed period", gt=0.0)
     comm_radius: float = param(900.0, "[m] teammates farther than this are not seen", gt=0.0)
     staggered_start: bool = param(True, "robot k (0-based) waits for k teammates' goals")
+    startup_delay: float = param(2.95, "[s] simulated time before the modules' first iteration "
+                                 "(isInitialised waits for the merged map, which waits for every "
+                                 "robot's map and distance): the logs' earliest first move "
+                                 "(5.45 s, 15 runs) minus ours without it (2.50 s)", ge=0.0)
+    startup_spread: float = param(1.5, "[s] half width of the uniform spread of startup_delay, "
+                                  "drawn per run (the logs' 1.10 s standard deviation of the "
+                                  "earliest first move, less ours without it, 0.69 s)", ge=0.0)
     ros_int_params: bool = param(True, "reproduce the C++ int fields: info_rad rounded (7.5 -> "
                                        "8 m), damping info_rad/4 integer-divided, diagonal "
                                        "truncated")
@@ -227,7 +234,8 @@ class _Module:
 
 
 class CFE:
-    """The seed's CFE exploration module for every robot of the team (deterministic)."""
+    """The seed's CFE exploration module for every robot of the team (deterministic once its
+    start-up delay is drawn)."""
 
     def __init__(self, params: CFEParams | None = None) -> None:
         self.params = params or CFEParams()
@@ -244,9 +252,12 @@ class CFE:
         self._debug = DebugWriter(Path(out_dir), self.params.debug_plot_every)
 
     def reset(self, team: TeamInfo, rng: np.random.Generator) -> None:
-        """Start a run; CFE draws no random numbers (``rng`` is kept for the contract)."""
+        """Start a run; CFE's only random number is its start-up delay (``startup_spread``)."""
         self._team = team
         self._rng = rng
+        p = self.params
+        spread = p.startup_spread if team.vary else 0.0
+        self._start_at = max(p.startup_delay + spread * (2.0 * float(rng.random()) - 1.0), 0.0)
         self._weights_of: dict[GridSpec, Weights] = {}
         self._lists: list[list[Centroid]] = []  # the filter's lists on their way to the robots
         self._modules = [_Module(distcounter=self.params.distrate - 1)
@@ -260,6 +271,8 @@ class CFE:
         """One iteration of every robot's module; returns the goals that change."""
         if self._team is None:
             raise RuntimeError("CFE.decide called before reset")
+        if obs.time + 1e-9 < self._start_at:  # not initialised yet: the loop runs no execute()
+            return {}
         self._decision += 1
         n = len(obs.poses)
         for j in range(n):

@@ -83,12 +83,14 @@ class RRTParams:
                                "start cell is not free on the first map, the root moves to the "
                                "nearest free cell centre (False: exactly robot 1's start)")
     clicked_point_delay: float = param(
-        9.5, "mean simulated time [s] until the operator has clicked the 5 boundary points the "
-        "detectors wait for (global_rrt_detector.cpp:132): the thesis logs' first robot "
-        "movement (10.28 s) minus our own 0.75 s", ge=0.0)
+        8.6, "mean simulated time [s] until the operator has clicked the 5 boundary points the "
+        "detectors wait for (global_rrt_detector.cpp:132): the thesis logs' earliest robot "
+        "movement per run (10.28 s, 13 runs) minus our own latency after the clicks (1.69 s)",
+        ge=0.0)
     clicked_point_spread: float = param(
-        3.0, "half width [s] of the uniform spread of clicked_point_delay, drawn per run "
-        "(the logs' 1.77 s standard deviation)", ge=0.0)
+        2.2, "half width [s] of the uniform spread of clicked_point_delay, drawn per run: the "
+        "logs' 1.76 s standard deviation of the earliest movement, less our own 1.24 s after "
+        "the clicks", ge=0.0)
     compute_time: bool = param(True, "the filter's and assigner's work takes simulated time "
                                "(faithful); False: one loop of each per strategy step, no loss")
     node_rate: float = param(100.0, "the filter's and assigner's loop 'rate' [Hz] "
@@ -150,7 +152,8 @@ class RRTExploration:
         self._rngs = rng.spawn(team.n_robots + 2)
         self.global_tree = None
         self.local_trees = []
-        self.start_time = p.clicked_point_delay + p.clicked_point_spread * (
+        spread = p.clicked_point_spread if team.vary else 0.0
+        self.start_time = p.clicked_point_delay + spread * (
             2.0 * float(self._rngs[-1].random()) - 1.0)
         self.start_time = max(self.start_time, 0.0)
         scale = team.robot_radius / FOOTPRINT_RADIUS
