@@ -9,6 +9,7 @@ signal (130, 143, 129).
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -22,22 +23,27 @@ if TYPE_CHECKING:
 
 
 def _plan(config: Path | None, worlds: str | None, starts: str | None, strategies: str | None,
-          robots: str | None, runs: int | None, seed: int | None, settings: list[str]):
-    """The experiment from --config (if any) with the options given on the command line on top."""
+          robots: str | None, runs: int | None, seed: int | None, settings: list[str],
+          axes: Sequence[str] = ()):
+    """The experiment from --config (if any) with the options given on the command line on top
+    (an --axis replaces the file's axis of the same key)."""
     from mrexplore.experiments import ExperimentPlan, load_plan
+    from mrexplore.experiments.axes import parse_axis_options
     from mrexplore.experiments.settings import parse_set_options
 
     plan = load_plan(config) if config is not None else ExperimentPlan()
     extra = parse_set_options(settings)
+    extra_axes = parse_axis_options(axes)
     return plan.replace(worlds=worlds, starts=starts, strategies=strategies, robots=robots,
                         runs=runs, seed=seed,
-                        settings={**plan.settings, **extra} if extra else None)
+                        settings={**plan.settings, **extra} if extra else None,
+                        axes={**plan.axes, **extra_axes} if extra_axes else None)
 
 
 class _Bar:
     """A rich progress bar with ETA on stderr, fed by run_batch's (done, failed, total) callback."""
 
-    def __init__(self) -> None:
+    def __init__(self, header: str = "") -> None:
         from rich.console import Console
         from rich.progress import (
             BarColumn,
@@ -54,10 +60,13 @@ class _Bar:
                                  console=Console(stderr=True))
         self.task: TaskID | None = None
         self.done = self.total = 0
+        self.header = header
 
     def __call__(self, done: int, failed: int, total: int) -> None:
         self.done, self.total = done, total
         if self.task is None:  # the first call: the plan is valid and the runs begin
+            if self.header:
+                self.progress.console.print(self.header, highlight=False, markup=False, soft_wrap=True)
             self.progress.start()
             self.task = self.progress.add_task("runs", total=total, completed=done, failed=failed)
         else:
@@ -84,6 +93,9 @@ class _Bar:
 @click.option("--scheduler", help="Dask scheduler address tcp://HOST:PORT, instead of local workers.")
 @click.option("--set", "settings", multiple=True,
               help="A setting key=value for every run (sim.max_time=600, cfe.c_weight=3); repeatable.")
+@click.option("--axis", "axes", multiple=True,
+              help="A parameter axis key=v1,v2,... crossed with the grid (lidar.beams=180,360,720; "
+              "any --set key); repeatable.")
 @click.option("--config", type=click.Path(path_type=Path),
               help="Experiment YAML; the options above override it.")
 @click.option("--retry-failed", is_flag=True, help="Also rerun runs recorded as errors.")
@@ -92,8 +104,8 @@ class _Bar:
 def batch(out: Path, worlds: str | None, starts: str | None, strategies: str | None,
           robots: str | None, runs: int | None, seed: int | None, workers: int | None,
           scheduler: str | None, settings: tuple[str, ...], config: Path | None,
-          retry_failed: bool, plugin: tuple[Path, ...] = ()) -> None:
-    """Run the factorial experiment worlds x starts x strategies x robots x runs into OUT.
+          retry_failed: bool, plugin: tuple[Path, ...] = (), axes: tuple[str, ...] = ()) -> None:
+    """Run the factorial experiment worlds x starts x strategies x robots x axes x runs into OUT.
 
     Finished runs are skipped, so rerunning the same command resumes an interrupted batch.
     Writes OUT/experiment.yaml, OUT/runs/... and OUT/results.csv. Exits with 4 when any run
@@ -108,7 +120,8 @@ def batch(out: Path, worlds: str | None, starts: str | None, strategies: str | N
         if workers is not None and workers < 1:
             raise InputError(f"--workers must be at least 1, got {workers}")
         plan = _plan(config, worlds, starts, strategies, robots, runs, seed,
-                     list(settings)).with_plugins(plugin)
+                     list(settings), list(axes)).with_plugins(plugin)
+        bar.header = f"plan: {plan.describe()}"
         with signals_interrupt(), bar:
             summary = run_batch(plan, out, workers=workers or os.cpu_count() or 1,
                                 scheduler=scheduler, progress=bar, retry_failed=retry_failed)

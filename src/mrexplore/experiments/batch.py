@@ -1,11 +1,13 @@
 """Batch experiments: a plan's runs on one or many processes or a Dask cluster.
 
-The plan (:mod:`mrexplore.experiments.plan`) is the grid ``worlds x starts x strategies x robots``
-and ``runs`` repetitions of every grid point, with common random numbers.
+The plan (:mod:`mrexplore.experiments.plan`) is the grid ``worlds x starts x strategies x robots``,
+crossed with any parameter axes (:mod:`mrexplore.experiments.axes`), and ``runs`` repetitions of
+every grid point, with common random numbers.
 
 Each run is written by a *runner* ``runner(scenario, run_dir) -> metrics`` into its own folder
 ``<out>/runs/n<robots>/<world>_<start>_<strategy>_<run>`` (the seed's
-``[WORLD]_[TYPE]_[CODE]_[RUN]``), atomically. :func:`run_batch` then
+``[WORLD]_[TYPE]_[CODE]_[RUN]``; each axis value adds ``_<key>-<value>`` before ``_<run>``),
+atomically. :func:`run_batch` then
 
 * refuses, before any run, a folder it cannot write, a folder with a ``results.csv`` or ``runs/``
   but no ``experiment.yaml`` (not a batch folder), and another experiment's folder;
@@ -164,5 +166,5 @@ def run_batch(plan: ExperimentPlan, out_dir: str | Path, *, workers: int = 1,
     finally:
         outcomes.close()  # stops the workers now if we leave early
         results = out_dir / RESULTS_FILE
-        write_results_csv(collect_records(out_dir, specs), results)
+        write_results_csv(collect_records(out_dir, specs), results, tuple(plan.axes))
     return BatchSummary(out_dir, total, skipped, len(tasks), failed, results, removed)

@@ -1,4 +1,4 @@
-"""Experiment plans: the factorial grid ``worlds x starts x strategies x robots`` x runs.
+"""Experiment plans: the factorial grid ``worlds x starts x strategies x robots`` x axes x runs.
 
 Runs use *common random numbers*: run ``r`` (1-based) of every grid point gets the same seed,
 ``seed = plan.seed + r - 1``, so strategies meet the same sensor noise and random draws, and runs
@@ -18,6 +18,8 @@ Experiment YAML (every key optional; unknown keys are refused)::
       cfe.c_weight: 3        # a strategy's section reaches only that strategy's runs
     strategy_settings:       # any settings, for one strategy's runs only
       rrt: {nav.goal_tolerance: 0.5}
+    axes:                    # any --set key over a list of values, crossed with the grid
+      lidar.beams: [180, 360, 720]          # (mrexplore.experiments.axes)
     plugins: [mine.py]       # strategy files, relative to this file; workers get their text
 """
 
@@ -32,6 +34,13 @@ import yaml
 
 from mrexplore.config import SECTIONS, TOP_KEYS, Scenario
 from mrexplore.errors import InputError
+from mrexplore.experiments.axes import (
+    AxisValues,
+    axis_label,
+    check_axis_collisions,
+    combinations,
+    parse_axes,
+)
 from mrexplore.experiments.settings import (
     PLUGINS_KEY,
     apply_settings,
@@ -47,7 +56,7 @@ __all__ = ["ExperimentPlan", "GridPoint", "RunSpec", "load_plan", "plan_from_dic
 
 RUNS_DIR = "runs"
 PLAN_KEYS = ("name", "worlds", "starts", "strategies", "robots", "runs", "seed", "settings",
-             "strategy_settings", PLUGINS_KEY)
+             "strategy_settings", "axes", PLUGINS_KEY)
 
 
 def _builtin_worlds() -> tuple[str, ...]:
@@ -72,7 +81,8 @@ class GridPoint(NamedTuple):
 
 @dataclasses.dataclass(frozen=True)
 class RunSpec:
-    """One run of a plan: grid point, 1-based run index, its seed, folder and scenario.
+    """One run of a plan: grid point, 1-based run index, its seed, folder, scenario and the
+    value of every parameter axis (``(("lidar.beams", 180), ...)``, in the plan's axis order).
 
     ``plugins`` holds ``(file name, text)`` of every strategy plugin file of the plan: a worker
     that does not share this machine's file system loads them from the text
@@ -85,6 +95,7 @@ class RunSpec:
     folder: str  # relative to the batch folder, with "/" separators
     scenario: Scenario
     plugins: tuple[tuple[str, str], ...] = ()
+    axes: AxisValues = ()
 
     def load_plugins(self) -> None:
         """Register the plan's plugin strategies in this process (each text once)."""
@@ -92,7 +103,9 @@ class RunSpec:
             load_plugin_source(file_name, text)
 
     def grid(self) -> dict[str, Any]:
-        return {**self.point._asdict(), "run": self.run, "seed": self.seed, "folder": self.folder}
+        """The run's columns: grid point, axis values (one column per axis), run, seed, folder."""
+        return {**self.point._asdict(), **dict(self.axes), "run": self.run, "seed": self.seed,
+                "folder": self.folder}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -108,6 +121,9 @@ class ExperimentPlan:
         strategy_settings: ``{strategy: settings}`` applied to that strategy's runs after
             ``settings``; bare keys are the strategy's parameters.
         name: a label for reports.
+        axes: ``{key: values}`` of parameter axes (:mod:`mrexplore.experiments.axes`), crossed
+            with the grid in this order; values are parsed and checked like ``--set`` when the
+            plan is made.
         plugins: strategy plugin files (absolute paths), loaded when the plan is made; their
             text goes with every run to the workers.
     """
@@ -122,6 +138,7 @@ class ExperimentPlan:
     strategy_settings: dict[str, dict[str, Any]] = dataclasses.field(default_factory=dict)
     name: str = ""
     plugins: tuple[str, ...] = ()
+    axes: dict[str, tuple[Any, ...]] = dataclasses.field(default_factory=dict)
 
     def __post_init__(self) -> None:
         for path in self.plugins:  # first: settings and strategies may name their strategies
@@ -138,6 +155,9 @@ class ExperimentPlan:
             raise ParameterError(f"experiment: robots must be at least 1, got {list(self.robots)}")
         for key in self.settings:
             self._check_setting_key(key)
+        # typed values, so that records, folder names and experiment.yaml hold 180, not "180"
+        object.__setattr__(self, "axes", parse_axes(self.axes, self.strategies))
+        check_axis_collisions(self.axes, self.settings, self.strategy_settings)
 
     def _check_setting_key(self, key: str) -> None:
         head = key.split(".", 1)[0]
@@ -158,6 +178,24 @@ class ExperimentPlan:
         """The seed of run ``run`` (1-based) of every grid point: common random numbers."""
         return self.seed + run - 1
 
+    def axis_values(self) -> list[AxisValues]:
+        """Every combination of the axis values (one empty combination without axes)."""
+        return combinations(self.axes)
+
+    def describe(self) -> str:
+        """The plan in one line: ``2 worlds x 1 start x ... x lidar.beams (3) x 5 runs = 60 runs``."""
+        def count(n: int, word: str, words: str = "") -> str:
+            return f"{n} {word if n == 1 else words or word + 's'}"
+
+        parts = [count(len(self.worlds), "world"), count(len(self.starts), "start"),
+                 count(len(self.strategies), "strategy", "strategies"),
+                 count(len(self.robots), "team size"),
+                 *(f"{key} ({', '.join(axis_label(v) for v in values)})"
+                   for key, values in self.axes.items()),
+                 count(self.runs, "run")]
+        total = len(self.points()) * len(self.axis_values()) * self.runs
+        return f"{' x '.join(parts)} = {count(total, 'run')}"
+
     def points(self) -> list[GridPoint]:
         return [GridPoint(w, s, k, n) for w in self.worlds for s in self.starts
                 for k in self.strategies for n in self.robots]
@@ -172,23 +210,27 @@ class ExperimentPlan:
         chosen.update(self.strategy_settings.get(strategy, {}))
         return chosen
 
-    def scenario(self, point: GridPoint, run: int) -> Scenario:
-        """The scenario of run ``run`` at ``point``: defaults, then settings, then the grid."""
-        run_name = "_".join(_safe(part) for part in (point.world, point.start, point.strategy))
+    def scenario(self, point: GridPoint, run: int, axes: AxisValues = ()) -> Scenario:
+        """The scenario of run ``run`` at ``point``: defaults, then settings, then axis values,
+        then the grid. Axis values join the run's name as ``key-value`` (readable, unique)."""
+        parts = [_safe(part) for part in (point.world, point.start, point.strategy)]
+        parts += [f"{key}-{axis_label(value)}" for key, value in axes]
         base = Scenario(world=point.world, start=point.start, robots=point.robots,
                         strategy=point.strategy, seed=self.seed_of(run),
-                        run_name=f"{run_name}_{run}")
-        return apply_settings(base, self.settings_for(point.strategy))
+                        run_name=f"{'_'.join(parts)}_{run}")
+        return apply_settings(base, {**self.settings_for(point.strategy), **dict(axes)})
 
     def expand(self) -> list[RunSpec]:
         """Every run, sorted by grid point (axes in the plan's order) and run."""
         specs = []
         sources = tuple(plugin_source(path) for path in self.plugins)
         for point in self.points():
-            for run in range(1, self.runs + 1):
-                scenario = self.scenario(point, run)
-                folder = f"{RUNS_DIR}/n{point.robots}/{scenario.run_name}"
-                specs.append(RunSpec(point, run, self.seed_of(run), folder, scenario, sources))
+            for axes in self.axis_values():
+                for run in range(1, self.runs + 1):
+                    scenario = self.scenario(point, run, axes)
+                    folder = f"{RUNS_DIR}/n{point.robots}/{scenario.run_name}"
+                    specs.append(RunSpec(point, run, self.seed_of(run), folder, scenario, sources,
+                                         axes))
         return specs
 
     def validate(self) -> None:
@@ -211,7 +253,13 @@ class ExperimentPlan:
                                  f"does not run (strategies: {', '.join(self.strategies)})")
         for strategy in self.strategies:
             point = GridPoint(self.worlds[0], self.starts[0], strategy, self.robots[0])
-            check_scenario(self.scenario(point, 1))  # ranges, rules between keys, strategy keys
+            for axes in self.axis_values():  # rules between keys may fail for one combination
+                try:
+                    check_scenario(self.scenario(point, 1, axes))  # ranges, rules, strategy keys
+                except ParameterError as exc:
+                    where = ", ".join(f"{key} = {value!r}" for key, value in axes)
+                    raise ParameterError(f"{exc} (at axis values {where})" if axes else str(exc)) \
+                        from None
 
     def to_dict(self) -> dict[str, Any]:
         """The plan as an experiment-YAML mapping (the inverse of :func:`plan_from_dict`)."""
@@ -219,6 +267,8 @@ class ExperimentPlan:
                 "strategies": list(self.strategies), "robots": list(self.robots),
                 "runs": self.runs, "seed": self.seed, "settings": dict(self.settings),
                 "strategy_settings": {k: dict(v) for k, v in self.strategy_settings.items()},
+                **({"axes": {key: list(values) for key, values in self.axes.items()}}
+                   if self.axes else {}),
                 **({PLUGINS_KEY: list(self.plugins)} if self.plugins else {})}
 
     def with_plugins(self, paths) -> ExperimentPlan:
@@ -297,6 +347,8 @@ def plan_from_dict(data: dict[str, Any], folder: str | Path | None = None) -> Ex
             raise ParameterError("experiment: 'strategy_settings' must map strategies to settings")
         fields["strategy_settings"] = {str(k): _mapping(v, f"strategy_settings.{k}")
                                        for k, v in raw.items()}
+    if data.get("axes") is not None:
+        fields["axes"] = _mapping(data["axes"], "axes")
     if data.get("name") is not None:
         fields["name"] = str(data["name"])
     if data.get(PLUGINS_KEY) is not None:

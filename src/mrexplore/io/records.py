@@ -4,8 +4,9 @@ Every file is written atomically (:mod:`mrexplore.io.atomic`), so an interrupted
 nothing that had finished.
 
 A *record* is one run as a flat mapping of scalars: the grid point (world, start, strategy,
-robots, run, seed, folder) followed by every scalar metric of its ``metrics.json``, with nested
-values spread over columns (:func:`mrexplore.evaluation.record.flat_record`).
+robots, the batch's parameter axes, run, seed, folder) followed by every scalar metric of its
+``metrics.json``, with nested values spread over columns
+(:func:`mrexplore.evaluation.record.flat_record`).
 """
 
 from __future__ import annotations
@@ -63,9 +64,16 @@ def is_complete(run_dir: str | Path) -> bool:
     return read_metrics(run_dir) is not None
 
 
+def _leading(axes: Sequence[str]) -> tuple[str, ...]:
+    """The grid columns with a batch's parameter axis columns after ``robots``."""
+    return (*GRID_COLUMNS[:4], *axes, *GRID_COLUMNS[4:])
+
+
 def make_record(grid: dict[str, Any], metrics: dict[str, Any]) -> dict[str, Any]:
-    """One results row: the grid point columns (:data:`GRID_COLUMNS`) then the flat metrics."""
-    record = {column: grid.get(column) for column in GRID_COLUMNS}
+    """One results row: the grid point columns (:data:`GRID_COLUMNS`, with any other key of
+    ``grid``, a parameter axis, after ``robots``) then the flat metrics."""
+    axes = [key for key in grid if key not in GRID_COLUMNS]
+    record = {column: grid.get(column) for column in _leading(axes)}
     record.update(flat_record(metrics))
     return record
 
@@ -143,9 +151,11 @@ def write_table_csv(rows: Sequence[dict[str, Any]], path: str | Path,
     atomic_write_text(path, buffer.getvalue())
 
 
-def write_results_csv(records: Sequence[dict[str, Any]], path: str | Path) -> None:
-    """Write run records as ``results.csv`` atomically, the grid columns first."""
-    write_table_csv(records, path, GRID_COLUMNS)
+def write_results_csv(records: Sequence[dict[str, Any]], path: str | Path,
+                      axes: Sequence[str] = ()) -> None:
+    """Write run records as ``results.csv`` atomically, the grid columns first (parameter
+    ``axes`` after ``robots``)."""
+    write_table_csv(records, path, _leading(axes))
 
 
 def _parse_cell(text: str) -> Any:
