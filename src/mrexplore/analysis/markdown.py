@@ -35,14 +35,21 @@ def _md_table(header: Sequence[str], rows: Iterable[Sequence[Any]]) -> list[str]
     return lines
 
 
-def _table1_md(rows: list[dict]) -> list[str]:
-    """Thesis layout: one table per start, team size and strategy; metrics x worlds."""
+def _axes_text(axes: Sequence[str], values: Sequence[Any]) -> str:
+    """``, lidar.beams 180, robot.acc_lin 0.2`` for a group's axis values (empty without axes)."""
+    return "".join(f", {key} {value}" for key, value in zip(axes, values, strict=True))
+
+
+def _table1_md(rows: list[dict], axes: Sequence[str] = ()) -> list[str]:
+    """Thesis layout: one table per start, team size, axis values and strategy; metrics x worlds."""
     out: list[str] = []
     labels = {column: m.label for column, m in TABLE1}
-    for (start, robots, strategy), group in _groups(rows, ("start", "robots", "strategy")).items():
+    for (start, robots, *values, strategy), group in _groups(
+            rows, ("start", "robots", *axes, "strategy")).items():
         worlds = _unique(r["world"] for r in group)
         cell = {(r["metric"], r["world"]): r for r in group}
-        out += ["", f"**{strategy} vs {group[0]['baseline']}**, start {start}, {robots} robots "
+        out += ["", f"**{strategy} vs {group[0]['baseline']}**, start {start}, {robots} robots"
+                f"{_axes_text(axes, values)} "
                 f"(n = runs per strategy / baseline; pairs = runs of equal seed)", ""]
         header = ["metric", *(f"{w} % diff" for w in worlds), *(f"{w} p Welch" for w in worlds),
                   *(f"{w} p paired" for w in worlds)]
@@ -60,17 +67,17 @@ def _table1_md(rows: list[dict]) -> list[str]:
     return out
 
 
-def _table2_md(rows: list[dict]) -> list[str]:
-    """Thesis layout: strategies x worlds, one table per start and team size."""
+def _table2_md(rows: list[dict], axes: Sequence[str] = ()) -> list[str]:
+    """Thesis layout: strategies x worlds, one table per start, team size and axis values."""
     out: list[str] = []
-    for (start, robots), group in _groups(rows, ("start", "robots")).items():
+    for (start, robots, *values), group in _groups(rows, ("start", "robots", *axes)).items():
         worlds = _unique(r["world"] for r in group)
         cell = {(r["strategy"], r["world"]): r for r in group}
         body = []
         for strategy in _unique(r["strategy"] for r in group):
             found = [cell.get((strategy, w)) for w in worlds]
             body.append([strategy, *("" if c is None else _table2_cell(c) for c in found)])
-        out += ["", f"start {start}, {robots} robots", ""]
+        out += ["", f"start {start}, {robots} robots{_axes_text(axes, values)}", ""]
         out += _md_table(["strategy", *worlds], body)
     return out
 
@@ -99,17 +106,18 @@ def _ci_text(row: dict[str, Any]) -> tuple[str, set[str]]:
     return f"[{low_text}, {high_text}]", clipped
 
 
-def _summary_md(stats_rows: list[dict]) -> list[str]:
+def _summary_md(stats_rows: list[dict], axes: Sequence[str] = ()) -> list[str]:
     shown = [r for r in stats_rows if r["metric"] in IN_REPORT]
     body, clipped = [], set()
     for r in shown:
         ci, sides = _ci_text(r)
         clipped |= sides
         std = f"n/a ({r['note']})" if r["n"] < 2 else f"{r['std']:.3g}"
-        body.append([r["world"], r["start"], r["robots"], r["strategy"], r["metric"], r["n"],
+        body.append([r["world"], r["start"], r["robots"], *(r.get(key) for key in axes),
+                     r["strategy"], r["metric"], r["n"],
                      _shown(r["mean"], "no values" if r["n"] == 0 else "", ".4g"), std, ci])
-    lines = _md_table(["world", "start", "robots", "strategy", "metric", "n", "mean", "std",
-                       "95 % CI"], body)
+    lines = _md_table(["world", "start", "robots", *axes, "strategy", "metric", "n", "mean",
+                       "std", "95 % CI"], body)
     why = ("the t-interval is symmetric and reached past the bound because n is small "
            "(unclipped bounds in summary.csv, where ci_clipped is true)")
     if "low" in clipped:
@@ -147,8 +155,20 @@ def _left_out_md(batch: BatchRecords) -> list[str]:
     return lines
 
 
+def _by_md(by_tables: dict[str, Path], out_dir: Path) -> list[str]:
+    """The section on metrics against parameter axes (``--by``), if any were drawn."""
+    if not by_tables:
+        return []
+    lines = ["", "## Metrics against parameter axes", "",
+             "Mean and 95 % t-interval (the summary's) of each metric per axis value and strategy, "
+             "the other axes, start and team size held fixed; figures `by_*.png` below."]
+    lines += [f"- `{key}`: {path.relative_to(out_dir).as_posix()}" for key, path in by_tables.items()]
+    return lines
+
+
 def markdown(batch: BatchRecords, baseline: str, table1: list[dict], table2: list[dict],
-              stats_rows: list[dict], figures: Sequence[Path], out_dir: Path) -> str:
+              stats_rows: list[dict], figures: Sequence[Path], out_dir: Path,
+              by_tables: dict[str, Path] | None = None) -> str:
     records = batch.records
     strategies = _unique(r["strategy"] for r in records)
     incomplete = sum(r.get("complete") is not True for r in records)
@@ -170,11 +190,12 @@ def markdown(batch: BatchRecords, baseline: str, table1: list[dict], table2: lis
              "ones to hold against the thesis (Fig. 13)."]
     lines += _left_out_md(batch)
     lines += ["", "## Table 1: difference against the baseline (table1.csv)"]
-    lines += _table1_md(table1) if table1 else ["", "Needs at least two strategies."]
+    lines += _table1_md(table1, batch.axes) if table1 else ["", "Needs at least two strategies."]
     lines += ["", "## Table 2: incomplete runs / runs (table2.csv)"]
-    lines += _table2_md(table2)
+    lines += _table2_md(table2, batch.axes)
     lines += ["", "## Mean, std and 95 % t-interval (all metrics: summary.csv)", ""]
-    lines += _summary_md(stats_rows)
+    lines += _summary_md(stats_rows, batch.axes)
+    lines += _by_md(by_tables or {}, out_dir)
     lines += ["", "## Figures", ""]
     lines += [f"![{path.stem}]({path.relative_to(out_dir).as_posix()})" for path in figures]
     lines += ["", "The seed's per-run lines: stats.txt, overlaps.txt (thesis Appendix G).", ""]

@@ -19,6 +19,7 @@ from matplotlib.figure import Figure
 
 from mrexplore.errors import InputError
 from mrexplore.evaluation.record import TABLE1
+from mrexplore.experiments.axes import axis_label
 from mrexplore.io.atomic import atomic_write_bytes
 from mrexplore.io.picture import ROBOT_COLOURS
 from mrexplore.io.records import as_number, read_trace
@@ -211,22 +212,34 @@ def completeness_curves(records: Sequence[dict], batch_dir: str | Path, title: s
 # Everything for a report
 
 
+def _axes_tag(axes: Sequence[str], values: Sequence[Any]) -> tuple[str, str]:
+    """File tag and title text of a group's parameter axis values (empty without axes)."""
+    pairs = list(zip(axes, values, strict=True))
+    tag = "".join(f"_{key}-{axis_label(value)}" for key, value in pairs)
+    return tag, "".join(f", {key} {value}" for key, value in pairs)
+
+
 def draw_all(records: Sequence[dict], batch_dir: str | Path, fig_dir: str | Path,
-             baseline: str | None = None) -> list[Path]:
-    """Box plots and completeness curves per start and team size, trajectory sheets per world,
-    start, team size and strategy; error runs are left out. Returns the files written."""
+             baseline: str | None = None, axes: Sequence[str] = ()) -> list[Path]:
+    """Box plots and completeness curves per start, team size and axis values, trajectory sheets
+    per world, start, team size, axis values and strategy; error runs are left out. Returns the
+    files written."""
 
     batch_dir, fig_dir = Path(batch_dir), Path(fig_dir)
     measured = [r for r in records if r.get("stop_reason") != "error"]
     metrics = [(column, m.short) for column, m in TABLE1]
     written = []
     truths: dict[str, Any] = {}
-    for start, robots in _unique((r["start"], r["robots"]) for r in measured):
-        group = [r for r in measured if r["start"] == start and r["robots"] == robots]
+    def key(r: dict) -> tuple:
+        return (r["start"], r["robots"], *(r.get(axis) for axis in axes))
+
+    for start, robots, *values in _unique(key(r) for r in measured):
+        group = [r for r in measured if key(r) == (start, robots, *values)]
         if baseline is not None:  # the baseline's boxes first, like the thesis' RRT | CFE order
             group.sort(key=lambda r: r["strategy"] != baseline)
-        tag = f"{start}_n{robots}"
-        label = f"start {start}, {robots} robots"
+        axes_tag, axes_text = _axes_tag(axes, values)
+        tag = f"{start}_n{robots}{axes_tag}"
+        label = f"start {start}, {robots} robots{axes_text}"
         written.append(save_figure(box_plots(group, metrics, label), fig_dir / f"box_{tag}.png"))
         written.append(save_figure(completeness_curves(group, batch_dir, label),
                                    fig_dir / f"completeness_{tag}.png"))

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from mrexplore.config import SECTIONS
 from mrexplore.errors import InputError
 from mrexplore.experiments.plan import load_plan
 from mrexplore.io.records import (
@@ -17,6 +18,7 @@ from mrexplore.io.records import (
     read_results_csv,
 )
 from mrexplore.params import did_you_mean
+from mrexplore.strategies import known_names
 
 PLAN_FILE = "experiment.yaml"
 RESULTS_FILE = "results.csv"
@@ -49,12 +51,22 @@ class BatchRecords:
         left_out: runs of the plan without a usable record.
         damaged: runs whose metrics.json is unusable now but whose results.csv row is used.
         planned: runs in the plan, ``None`` without an experiment.yaml.
+        axes: the plan's parameter axes (columns of the records), in the plan's order.
     """
 
     records: list[dict[str, Any]]
     left_out: tuple[LeftOut, ...] = ()
     damaged: tuple[LeftOut, ...] = ()
     planned: int | None = None
+    axes: tuple[str, ...] = ()
+
+
+def axis_columns(records: Sequence[dict[str, Any]]) -> tuple[str, ...]:
+    """The parameter axis columns of results rows: ``section.key`` or ``strategy.key`` columns
+    (no metric column has a section's or strategy's name before a dot)."""
+    heads = {*SECTIONS, *known_names()}
+    columns = _unique(key for record in records for key in record)
+    return tuple(c for c in columns if "." in c and c.split(".", 1)[0] in heads)
 
 
 def run_folder_problem(run_dir: str | Path) -> tuple[str, str] | None:
@@ -96,8 +108,9 @@ def load_batch(batch_dir: str | Path) -> BatchRecords:
         raise InputError(f"{batch_dir} is not a batch folder (no {RESULTS_FILE} or {PLAN_FILE})")
     rows = read_results_csv(results) if results.is_file() else []
     if not plan_file.is_file():
-        return BatchRecords(rows)
-    specs = load_plan(plan_file).expand()
+        return BatchRecords(rows, axes=axis_columns(rows))
+    plan = load_plan(plan_file)
+    specs = plan.expand()
     listed = {row.get("folder"): row for row in rows}
     records: list[dict[str, Any]] = []
     left_out: list[LeftOut] = []
@@ -115,7 +128,7 @@ def load_batch(batch_dir: str | Path) -> BatchRecords:
             assert metrics is not None  # checked by run_folder_problem
             records.append(make_record(spec.grid(), metrics))
     records += listed.values()  # rows of runs no longer in the plan: kept, as before
-    return BatchRecords(records, tuple(left_out), tuple(damaged), len(specs))
+    return BatchRecords(records, tuple(left_out), tuple(damaged), len(specs), tuple(plan.axes))
 
 
 def load_records(batch_dir: str | Path) -> list[dict[str, Any]]:

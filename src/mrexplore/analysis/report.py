@@ -35,6 +35,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from mrexplore.analysis.axes import check_by, draw_by
 from mrexplore.analysis.markdown import markdown
 from mrexplore.analysis.plots import draw_all
 from mrexplore.analysis.records import (
@@ -119,17 +120,26 @@ class ReportFiles:
 
 
 def write_report(batch_dir: str | Path, out_dir: str | Path | None = None,
-                 baseline: str | None = None, *, figures: bool = True) -> ReportFiles:
+                 baseline: str | None = None, *, figures: bool = True,
+                 by: Sequence[str] | None = None, metrics: Sequence[str] = ()) -> ReportFiles:
     """Write report.md, table1/table2/summary.csv, stats.txt, overlaps.txt and figures.
+
+    A batch with parameter axes has them as columns of every table, which compare strategies
+    within one value of each axis; ``by`` adds ``by_<axis>.csv`` and figures of metrics against
+    an axis (:mod:`mrexplore.analysis.axes`).
 
     Args:
         batch_dir: a folder written by :func:`mrexplore.experiments.run_batch`.
         out_dir: where to write (default ``<batch_dir>/report``).
         baseline: the strategy the others are compared with (:func:`choose_baseline`).
-        figures: also draw the box plots, trajectory sheets and completeness curves.
+        figures: also draw the box plots, trajectory sheets, completeness curves and axis figures.
+        by: axes to draw metrics against (the batch's axes or ``robots``); default every
+            parameter axis of the batch.
+        metrics: the metric columns of those figures (default
+            :data:`~mrexplore.analysis.axes.DEFAULT_METRICS`).
 
     Raises:
-        InputError: not a batch folder, no finished runs, or an unknown baseline.
+        InputError: not a batch folder, no finished runs, an unknown baseline, ``by`` or metric.
     """
     batch_dir = Path(batch_dir)
     out_dir = Path(out_dir) if out_dir is not None else batch_dir / "report"
@@ -140,20 +150,26 @@ def write_report(batch_dir: str | Path, out_dir: str | Path | None = None,
                 f"{count_left_out(batch.left_out, 'missing')} missing)" if batch.left_out else "")
         raise InputError(f"{batch_dir} holds no finished runs yet{lost}")
     baseline = choose_baseline(_unique(r["strategy"] for r in records), baseline)
-    table1 = compare(records, baseline)
-    table2 = incomplete_runs(records, batch.left_out)
-    stats_rows = summary(records)
+    axes = batch.axes
+    by = tuple(axes) if by is None else tuple(by)
+    check_by(by, axes, metrics, records)
+    table1 = compare(records, baseline, axes=axes)
+    table2 = incomplete_runs(records, batch.left_out, axes)
+    stats_rows = summary(records, axes=axes)
     write_table_csv(table1, out_dir / "table1.csv")
     write_table_csv(table2, out_dir / "table2.csv")
     write_table_csv(stats_rows, out_dir / "summary.csv")
     atomic_write_text(out_dir / "stats.txt", "".join(f"{x}\n" for x in stats_lines(records)))
     atomic_write_text(out_dir / "overlaps.txt", "".join(f"{x}\n" for x in overlaps_lines(records)))
     drawn: list[Path] = []
+    by_tables: dict[str, Path] = {}
     if figures:
-        drawn = draw_all(records, batch_dir, out_dir / "figures", baseline)
+        drawn = draw_all(records, batch_dir, out_dir / "figures", baseline, axes)
+        by_tables, by_figures = draw_by(records, out_dir, by, axes, metrics)
+        drawn += by_figures
     report = out_dir / "report.md"
     atomic_write_text(report, markdown(batch, baseline, table1, table2, stats_rows, drawn,
-                                        out_dir))
+                                        out_dir, by_tables))
     incomplete = sum(r.get("complete") is not True for r in records)
     return ReportFiles(out_dir, report, len(records) + len(batch.left_out), incomplete,
                        baseline, tuple(drawn), batch.left_out, batch.damaged)

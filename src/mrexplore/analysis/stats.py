@@ -1,5 +1,8 @@
 """Statistics of a batch: Table 1 comparisons, Table 2 counts, mean / std / t-intervals, with
-the reason wherever a statistic cannot be computed."""
+the reason wherever a statistic cannot be computed.
+
+A batch with parameter axes (``lidar.beams``, ...) is grouped by them too (``axes``): strategies
+are compared, and runs paired by seed, only within one value of every axis."""
 
 from __future__ import annotations
 
@@ -112,8 +115,8 @@ def _comparison(runs: list[dict], base: list[dict], key: str) -> dict[str, Any]:
 
 
 def compare(records: Sequence[dict], baseline: str,
-            metrics: Sequence[str] = TABLE1_COLUMNS) -> list[dict[str, Any]]:
-    """Table 1: every strategy against ``baseline`` per world, start and team size.
+            metrics: Sequence[str] = TABLE1_COLUMNS, axes: Sequence[str] = ()) -> list[dict[str, Any]]:
+    """Table 1: every strategy against ``baseline`` per world, start, team size and axis values.
 
     A p-value that cannot be computed is NaN with its reason in ``p_*_note``: ``"n < 2"`` (a
     sample, or the pairs, fewer than 2) or ``"no variance"`` (both samples, or the paired
@@ -121,24 +124,25 @@ def compare(records: Sequence[dict], baseline: str,
     """
     rows = []
     measured = _measured(records)
-    for (world, start, robots), group in _groups(measured, GROUP).items():
+    keys = (*GROUP, *axes)
+    for values, group in _groups(measured, keys).items():
         by_strategy = _groups(group, ("strategy",))
         base = by_strategy.get((baseline,), [])
         for (strategy,), runs in by_strategy.items():
             if strategy == baseline:
                 continue
             for column in metrics:
-                rows.append({"world": world, "start": start, "robots": robots,
-                             "strategy": strategy, "baseline": baseline, "metric": column,
+                rows.append({**dict(zip(keys, values, strict=True)), "strategy": strategy,
+                             "baseline": baseline, "metric": column,
                              **_comparison(runs, base, column)})
     return rows
 
 
-def incomplete_runs(records: Sequence[dict],
-                    left_out: Sequence[LeftOut] = ()) -> list[dict[str, Any]]:
+def incomplete_runs(records: Sequence[dict], left_out: Sequence[LeftOut] = (),
+                    axes: Sequence[str] = ()) -> list[dict[str, Any]]:
     """Table 2: runs, incomplete runs (``complete`` false), errors and runs left out (no usable
-    metrics.json, not counted in ``runs``) per strategy and world."""
-    keys = ("strategy", "world", "start", "robots")
+    metrics.json, not counted in ``runs``) per strategy, world (start, team size, axis values)."""
+    keys = ("strategy", "world", "start", "robots", *axes)
     groups = _groups(records, keys)
     lost = _groups([run.grid for run in left_out], keys)
     rows = []
@@ -151,9 +155,10 @@ def incomplete_runs(records: Sequence[dict],
     return rows
 
 
-def metric_columns(records: Sequence[dict]) -> list[str]:
-    """The numeric metric columns, in table order."""
-    columns = _unique(k for r in records for k in r if k not in _NOT_METRICS)
+def metric_columns(records: Sequence[dict], axes: Sequence[str] = ()) -> list[str]:
+    """The numeric metric columns, in table order (grid and ``axes`` columns are no metrics)."""
+    labels = {*_NOT_METRICS, *axes}
+    columns = _unique(k for r in records for k in r if k not in labels)
     return [c for c in columns if any(as_number(r.get(c)) is not None for r in records)]
 
 
@@ -187,20 +192,22 @@ def _outside(row: dict[str, Any]) -> bool:
             or (high is not None and row["ci_high"] > high))
 
 
-def summary(records: Sequence[dict], level: float = 0.95) -> list[dict[str, Any]]:
-    """n, mean, std and t-interval of every metric per world, start, team size and strategy.
+def summary(records: Sequence[dict], level: float = 0.95,
+            axes: Sequence[str] = ()) -> list[dict[str, Any]]:
+    """n, mean, std and t-interval of every metric per world, start, team size, axis values and
+    strategy.
 
     The interval is the plain t-interval (unclipped); ``ci_clipped`` says that it leaves the
     metric's range (:func:`bounds_of`) and ``report.md`` shows it clipped.
     """
     measured = _measured(records)
-    columns = metric_columns(measured)
+    columns = metric_columns(measured, axes)
+    keys = (*GROUP, *axes, "strategy")
     rows = []
-    for (world, start, robots, strategy), group in _groups(
-            measured, (*GROUP, "strategy")).items():
+    for values, group in _groups(measured, keys).items():
         for column in columns:
-            row = {"world": world, "start": start, "robots": robots, "strategy": strategy,
-                   "metric": column, **mean_ci(_values(group, column), level)}
+            row = {**dict(zip(keys, values, strict=True)), "metric": column,
+                   **mean_ci(_values(group, column), level)}
             row["ci_clipped"] = _outside(row)
             rows.append(row)
     return rows

@@ -18,12 +18,18 @@ SHOWN_LEFT_OUT = 5  # a half-run batch can miss hundreds of runs: the report lis
               "[default: rrt if present, else the first].")
 @click.option("--out", type=click.Path(path_type=Path),
               help="Report folder [default: BATCH_DIR/report].")
-def report(batch_dir: Path, baseline: str | None, out: Path | None) -> None:
+@click.option("--by", multiple=True, help="A parameter axis of the batch (lidar.beams) or robots: "
+              "metrics against it, mean and 95 % CI per strategy [default: every axis]; repeatable.")
+@click.option("--metric", "metrics", multiple=True,
+              help="A results.csv metric column of the --by figures [default: completeness and "
+              "the Table 1 metrics]; repeatable.")
+def report(batch_dir: Path, baseline: str | None, out: Path | None, by: tuple[str, ...] = (),
+           metrics: tuple[str, ...] = ()) -> None:
     """Tables (thesis Table 1 and 2, statistics), stats.txt/overlaps.txt and figures of a batch."""
     from mrexplore.analysis.report import write_report
 
     try:
-        files = write_report(batch_dir, out, baseline)
+        files = write_report(batch_dir, out, baseline, by=by or None, metrics=metrics)
     except InputError as exc:
         raise fail(str(exc)) from None
     click.echo(f"{files.runs} runs ({files.incomplete} incomplete, {files.corrupt} corrupt, "
