@@ -201,7 +201,8 @@ def completeness_curves(records: Sequence[dict], batch_dir: str | Path, title: s
         ax.set_xlabel("simulated time [s]", fontsize=8)
         ax.set_ylim(0, 1.02)
         ax.tick_params(labelsize=8)
-        ax.legend(fontsize=7, loc="lower right")
+        if ax.get_legend_handles_labels()[0]:  # runs without a trace.csv draw no curve
+            ax.legend(fontsize=7, loc="lower right")
     axes[0].set_ylabel("completeness (mean, min-max band)", fontsize=8)
     if title:
         figure.suptitle(title, fontsize=11)
