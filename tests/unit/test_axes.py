@@ -250,3 +250,12 @@ def test_a_tiny_real_batch_with_an_axis_and_its_report(cli, tmp_path):
     assert (out / "report/figures/by_lidar.beams_near_n1.png").is_file()
     bad = cli("report", out, "--by", "lidar.beam")
     assert bad.exit_code == 2 and "did you mean 'lidar.beams'" in bad.output
+
+
+def test_the_shipped_axes_example_is_valid_and_says_its_size():
+    path = Path(__file__).resolve().parents[2] / "examples" / "axes.yaml"
+    plan = load_plan(path)
+    plan.validate()
+    assert plan.axes == {"lidar.beams": (180, 360, 720), "lidar.noise_sigma": (0.01, 0.05)}
+    assert len(plan.expand()) == 120 and "= 120 runs" in plan.describe()
+    assert plan.expand()[0].folder in path.read_text()  # the folder name its comment shows
