@@ -9,7 +9,7 @@ import json
 import numpy as np
 import pytest
 
-from mrexplore.config import Scenario, SimConfig
+from mrexplore.config import Scenario, SimConfig, TimingConfig
 from mrexplore.errors import InputError
 from mrexplore.grid import Point
 from mrexplore.io.runfolder import WRITERS, write_run
@@ -19,7 +19,9 @@ from mrexplore.sim.observe import FullKnowledge
 from mrexplore.strategies import StrategySpec, make_strategy
 from mrexplore.strategies.wrappers import StrategyWrapper
 
-QUICK = Scenario(world="warehouse", strategy="nearest", seed=3, sim=SimConfig(max_time=20.0))
+# exact timing: the tests below act at the first decision, t = 0
+QUICK = Scenario(world="warehouse", strategy="nearest", seed=3, sim=SimConfig(max_time=20.0),
+                 timing=TimingConfig(vary=False))
 
 
 def test_the_run_folder_thesis_lines_column_by_column(tmp_path):

@@ -7,7 +7,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from mrexplore.config import Scenario, SimConfig
+from mrexplore.config import Scenario, SimConfig, TimingConfig
 from mrexplore.grid import FREE, OCCUPIED, GridSpec, OccupancyMap
 from mrexplore.io.runfolder import write_run
 from mrexplore.sim.loop import run
@@ -94,6 +94,9 @@ def test_time_limit_and_trace_shape():
     assert result.metrics["stop_reason"] == "time_limit"
     assert result.metrics["complete"] is False
     assert result.metrics["exploration_time_s"] is None
-    assert result.trace.time[-1] == pytest.approx(20.0)
-    # the evaluator runs at 2 Hz of simulated time
-    assert np.allclose(np.diff(result.trace.time), 0.5)
+    assert result.trace.time[-1] == pytest.approx(20.0)  # evaluated at the limit, not after it
+    # the evaluator runs at 2 Hz of simulated time, each firing a step or so off its schedule
+    gaps = np.diff(result.trace.time[:-1])
+    assert gaps.mean() == pytest.approx(0.5, abs=0.05) and np.all(gaps > 0.2)
+    exact = run(dataclasses.replace(scenario, timing=TimingConfig(vary=False)))
+    assert np.allclose(np.diff(exact.trace.time), 0.5) and exact.trace.time[0] == 0.0

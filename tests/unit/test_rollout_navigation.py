@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 
-from mrexplore.config import MappingConfig, NavConfig, Scenario, SimConfig
+from mrexplore.config import MappingConfig, NavConfig, Scenario, SimConfig, TimingConfig
 from mrexplore.grid import FREE, OCCUPIED, GridSpec, OccupancyMap, Point, Pose
 from mrexplore.robot.navigation import Navigator
 from mrexplore.robot.status import GoalStatus
@@ -47,8 +47,10 @@ class FixedGoals:
 def simulation(starts: str, goals: dict[int, tuple[float, float]], robots: int) -> Simulation:
     # maps as the world grid: with gmapping's larger extents the global plan's equal-cost ties
     # break differently and the marginal squeeze past a parked teammate can go either way
+    # and exact timing and start poses: the squeeze is decided by millimetres
     scenario = Scenario(world="corridor", start=starts, robots=robots, strategy="nearest",
-                        sim=SimConfig(max_time=200.0), mapping=MappingConfig(extent="world"))
+                        sim=SimConfig(max_time=200.0), mapping=MappingConfig(extent="world"),
+                        timing=TimingConfig(vary=False))
     world = World(name="corridor", truth=corridor_map(), starts={}, source="test")
     return Simulation(scenario, world=world, strategy=FixedGoals(goals))
 

@@ -410,7 +410,8 @@ class Simulation:
         if self.observe.due(t):
             self._observe(t)
         self._navigate(t)
-        if self.evaluate.due(t):
+        # the evaluator's own clock, and once more at the time limit so that no run overshoots it
+        if self.evaluate.due(t) or abs(t - self.scenario.sim.max_time) < self.dt / 2:
             return self._evaluate(t, progress)
         return None
 
