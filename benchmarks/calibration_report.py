@@ -25,6 +25,7 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+from machine_info import machine
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
@@ -38,10 +39,14 @@ SHARE = 0.95  # the like-for-like end point: this share of the run's own final k
 
 
 class Curve:
-    """Known area [m²] and team distance [m] over time [s] from the first sample."""
+    """Known area [m²] and team distance [m] over simulated time [s] since the run's start.
+
+    The logs' ``Time`` is the simulation's clock (their first rows come 1.5-6 s in, the robots'
+    first moves 2.5-7.4 s in), ours starts at 0 with the robots' nodes: both are kept as they are,
+    since the start-ups (CFE's ``startup_delay``, RRT's clicks) are fitted on that clock."""
 
     def __init__(self, t: np.ndarray, area: np.ndarray, distance: np.ndarray):
-        self.t, self.area, self.distance = t - t[0], area, distance
+        self.t, self.area, self.distance = t, area, distance
 
     def t_share(self, share: float = SHARE) -> float:
         return float(self.t[np.argmax(self.area >= share * self.area[-1])])
@@ -52,7 +57,7 @@ class Curve:
 
 def log_curves(folder: Path, world: str) -> list[Curve]:
     curves = []
-    for path in sorted(folder.glob(f"{world}_near_run_*.txt")):
+    for path in sorted(p for p in folder.glob(f"{world}_near_*.txt") if "MERGE" not in p.name):
         rows = np.array([[float(c) for c in line.split()[:8]]
                          for line in path.read_text().splitlines()[1:] if len(line.split()) >= 8])
         curves.append(Curve(rows[:, 0], rows[:, 1] + rows[:, 2], rows[:, 5:8].sum(axis=1)))
@@ -109,18 +114,25 @@ def main() -> None:
     parser.add_argument("--seeds", default="1-5", help="first-last [1-5]")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--figures", type=Path, default=None, help="folder for the figures")
+    parser.add_argument("--batch", type=Path, default=None,
+                        help="read the runs of this batch folder (e.g. of examples/thesis.yaml, "
+                             "made with the same seeds) instead of running them")
     args = parser.parse_args()
     first, last = (int(v) for v in args.seeds.split("-"))
     plan = ExperimentPlan(worlds=WORLDS, starts=("near",), strategies=STRATEGIES, robots=(3,),
                           runs=last - first + 1, seed=first)
+    print(machine())
     print(f"{'world':10} {'strategy':8} {'t95 ours':>9} {'t95 logs':>9} {'ratio':>6} "
           f"{'dist ours':>9} {'dist logs':>9} {'ratio':>6} {'CV ours':>8} {'CV logs':>8}")
     with tempfile.TemporaryDirectory() as tmp:
-        run_batch(plan, Path(tmp) / "b", workers=args.workers)
+        batch = args.batch
+        if batch is None:
+            batch = Path(tmp) / "b"
+            run_batch(plan, batch, workers=args.workers)
         for world in WORLDS:
             sides: dict[str, list[Curve]] = {}
             for strategy in STRATEGIES:
-                ours = our_curves(Path(tmp) / "b", plan, world, strategy)
+                ours = our_curves(batch, plan, world, strategy)
                 logs = log_curves(args.logs / strategy, world)
                 sides[f"{strategy} ours"], sides[f"{strategy} logs"] = ours, logs
                 if not ours or not logs:
