@@ -262,6 +262,59 @@ class SimConfig:
                               "while no robot has an active goal, or 3x this long in any case", gt=0.0)
 
 
+@dataclasses.dataclass(frozen=True)
+class CommsConfig:
+    """Limited communication (``docs/conditions.md``): off by default, the thesis' set-up, where
+    every node reads every topic; ``radius > 0`` or ``line_of_sight`` turns the radio model on."""
+
+    radius: float = param(0.0, "radio range [m] between robot centres; 0: unlimited and no radio "
+                          "model (the thesis' set-up; CFE's comm_radius 900 is in effect unlimited)",
+                          ge=0.0)
+    line_of_sight: bool = param(False, "a link also needs a straight line clear of the truth walls "
+                                "(turns the radio model on, with radius 0 meaning no range limit)")
+    relay: bool = param(True, "multi-hop: robots in one connected component of the link graph reach "
+                        "each other (false: only direct links)")
+
+    @property
+    def enabled(self) -> bool:
+        return self.radius > 0 or self.line_of_sight
+
+
+@dataclasses.dataclass(frozen=True)
+class FailuresConfig:
+    """Robot failures (``docs/conditions.md``): off by default; a schedule or a rate turns them on."""
+
+    schedule: str = param("", "scheduled failures 'robot@time;...' [1-based robot, s], e.g. '2@60'")
+    rate: float = param(0.0, "failure rate of each robot [1/s] (exponential time to failure, "
+                        "seeded from the run seed); 0: none", ge=0.0)
+
+    def __post_init__(self) -> None:
+        self.scheduled()  # a malformed schedule is refused when the scenario is built
+
+    @property
+    def enabled(self) -> bool:
+        return bool(self.schedule.strip()) or self.rate > 0
+
+    def scheduled(self) -> dict[int, float]:
+        """``{robot index (0-based): failure time [s]}`` of ``schedule`` (the earliest per robot).
+
+        >>> FailuresConfig(schedule="2@60; 3@12.5").scheduled()
+        {1: 60.0, 2: 12.5}
+        """
+        out: dict[int, float] = {}
+        for item in filter(None, (part.strip() for part in self.schedule.split(";"))):
+            robot, at, time_s = item.partition("@")
+            try:
+                index, when = int(robot) - 1, float(time_s)
+            except ValueError:
+                index, when = -1, math.nan
+            if not at or index < 0 or not math.isfinite(when) or when < 0:
+                raise ParameterError(f"failures.schedule: {item!r} is not 'robot@time' (robot 1, 2, ..., "
+                                     "time >= 0 [s])")
+            out[index] = min(when, out.get(index, math.inf))
+        return out
+
+
 SECTIONS: dict[str, type] = {
     "robot": RobotConfig,
     "lidar": LidarConfig,
@@ -269,6 +322,8 @@ SECTIONS: dict[str, type] = {
     "nav": NavConfig,
     "local": LocalPlannerConfig,
     "sim": SimConfig,
+    "comms": CommsConfig,
+    "failures": FailuresConfig,
 }
 
 
@@ -288,6 +343,8 @@ class Scenario:
     nav: NavConfig = NavConfig()
     local: LocalPlannerConfig = LocalPlannerConfig()
     sim: SimConfig = SimConfig()
+    comms: CommsConfig = CommsConfig()
+    failures: FailuresConfig = FailuresConfig()
     run_name: str = param("", "run folder name; empty: [WORLD]_[TYPE]_[CODE]_[RUN]")
 
     def check(self) -> Scenario:

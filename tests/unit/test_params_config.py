@@ -252,7 +252,8 @@ def test_config_defaults_are_the_seed_set_up():
 # Fields without a declared range, and why: a name checked against its registry when the run is
 # built (the sensor protocol is an extension point), and a polygon (not a scalar).
 UNRANGED = {"sim.sensor": "checked by mrexplore.sim.sensors.make_sensor",
-            "local.footprint": "a polygon, not a number"}
+            "local.footprint": "a polygon, not a number",
+            "failures.schedule": "a list 'robot@time;...', checked by FailuresConfig.scheduled"}
 
 
 @dataclasses.dataclass(frozen=True)

@@ -52,9 +52,11 @@ def strategies(name: str | None) -> None:
     from mrexplore.strategies import all_specs, get_spec, strategy_params
 
     if name is None:
-        summary = table("strategy", "what it does")
+        summary = table("strategy", "what it does", "runs as")
         for key, spec in sorted(all_specs().items()):
-            summary.add_row(key, escape(spec.summary))
+            # under limited communication (docs/conditions.md) every robot runs its own instance
+            summary.add_row(key, escape(spec.summary), "one node per robot" if spec.decentralised
+                            else "central node")
         print_table(summary)
         return
     try:

@@ -36,6 +36,22 @@ PROVENANCE = ("version", "start_poses", "scenario")
 
 
 @dataclasses.dataclass(frozen=True)
+class CommsCount:
+    """What the radio model counted (``docs/conditions.md``).
+
+    Attributes:
+        messages: deliveries: a state message (pose, goal, status) from each robot reached at
+            each exchange, plus a map message when it published a map the receiver lacks.
+        bytes: their serialised sizes [bytes] (ROS message sizes, :mod:`mrexplore.sim.radio`).
+        out_of_contact: [s] each robot spent live with no live teammate in reach.
+    """
+
+    messages: int
+    bytes: int
+    out_of_contact: tuple[float, ...]
+
+
+@dataclasses.dataclass(frozen=True)
 class Evidence:
     """What the evaluator saw of a finished run: the inputs of every metric.
 
@@ -54,6 +70,9 @@ class Evidence:
         goals_unreachable: goals navigation aborted because no plan reached them.
         merged_spec: geometry of ``merged``; robot_specs: of each robot map; truth_spec: of
             ``truth``. All on one lattice (None / empty: every map has the truth's geometry).
+        failed_at: [s] when each robot was taken out of the run, None for a robot that was not
+            (empty: none was).
+        comms: the radio model's counts; None when communication is not modelled (``comms`` off).
     """
 
     trace: Trace
@@ -71,6 +90,8 @@ class Evidence:
     merged_spec: GridSpec | None = None
     robot_specs: tuple[GridSpec, ...] = ()
     truth_spec: GridSpec | None = None
+    failed_at: tuple[float | None, ...] = ()
+    comms: CommsCount | None = None
 
     def merged_on_truth(self) -> np.ndarray:
         """The merged map on the truth's cells (unknown where it does not reach)."""
@@ -227,6 +248,21 @@ METRICS: tuple[Metric, ...] = (
     Metric("goals_unreachable", "", "goals navigation aborted because no plan on the robot's "
            "map reached them (a goal re-sent and aborted again counts again)",
            lambda e: e.goals_unreachable, summary=True),
+    Metric("robots_failed", "", "robots taken out of the run (failures, docs/conditions.md); the "
+           "stop rule counts only the others", lambda e: sum(t is not None for t in e.failed_at),
+           summary=True),
+    Metric("failure_time_s", "s", "simulated time at which each robot failed, null for a robot "
+           "that did not", lambda e: list(e.failed_at) if any(t is not None for t in e.failed_at)
+           else None, shape="per_robot", column="failed_s"),
+    Metric("comms_messages", "", "messages delivered by the radio model: a state message per robot "
+           "reached per exchange, plus a map message per new map; null with comms off",
+           lambda e: None if e.comms is None else e.comms.messages, summary=True),
+    Metric("comms_bytes", "B", "serialised size of those messages (ROS message sizes); null with "
+           "comms off", lambda e: None if e.comms is None else e.comms.bytes, summary=True),
+    Metric("out_of_contact_s", "s", "time each robot spent live with no live teammate in radio "
+           "reach; null with comms off",
+           lambda e: None if e.comms is None else [float(t) for t in e.comms.out_of_contact],
+           shape="per_robot", column="out_of_contact_s"),
     Metric("sim_time_s", "s", "simulated time at the end of the run", lambda e: e.end_time,
            summary=True),
     Metric("wall_time_s", "s", "wall-clock time of the run (not a result: machine dependent)",

@@ -20,6 +20,7 @@ counts only live robots), the strategy's declared hooks, and the run's output wr
 
 from __future__ import annotations
 
+import copy
 import math
 import time
 from collections.abc import Callable
@@ -32,14 +33,16 @@ from mrexplore import __version__
 from mrexplore.config import Scenario
 from mrexplore.errors import InputError, StrategyError
 from mrexplore.evaluation.metrics import Explorable, Trace
-from mrexplore.evaluation.record import Evidence, run_record
+from mrexplore.evaluation.record import CommsCount, Evidence, run_record
 from mrexplore.grid import FREE, OCCUPIED, GridSpec, OccupancyMap, Point, Pose
 from mrexplore.robot.mapping import RobotMap
 from mrexplore.robot.merge import merge_aligned, paste
 from mrexplore.robot.navigation import STOP, Command, Navigator
 from mrexplore.robot.status import GoalStatus
+from mrexplore.sim.failures import failure_times
 from mrexplore.sim.kinematics import disc_hits_cells, discs_overlap, integrate, limit_velocity
 from mrexplore.sim.observe import FullKnowledge, ObservationModel
+from mrexplore.sim.radio import RadioModel
 from mrexplore.sim.raycast import RayCaster
 from mrexplore.sim.scan import Scan
 from mrexplore.sim.schedule import Periodic
@@ -69,6 +72,7 @@ class RobotState:
     alive: bool = True
     scan: Scan | None = None  # the last scan, and when it was taken
     scan_at: float = -math.inf
+    failed_at: float | None = None  # [s] when take_out stopped it
 
 
 @dataclass
@@ -146,6 +150,18 @@ class Simulation:
         self.stop_rule = StopRule(sim)
         self.truth_data = truth.data
         self.goals_in_walls = 0
+        self.now = 0.0  # simulated time of the step under way [s]
+        # conditions (docs/conditions.md), each off by default: failures and limited communication
+        self.failures = failure_times(scenario.failures, n, scenario.seed)
+        self.radio: RadioModel | None = None
+        if scenario.comms.enabled:
+            if observation_model is not None or debug_dir is not None:
+                raise InputError("comms: the radio model builds each robot's observation itself; "
+                                 "it takes no other observation model and no --debug")
+            self.radio = RadioModel(scenario.comms, self.caster, self,
+                                    [r.belief.anchor for r in self.robots])
+        self.team_strategies: list[Strategy] = []  # with comms: one instance per robot
+        self.team_rngs = [np.random.default_rng(s) for s in seeds[0].spawn(n)] if self.radio else []
 
     # -- the team as the observation model sees it (TeamView) --------------------------------
     def published_maps(self) -> list[np.ndarray]:
@@ -170,6 +186,8 @@ class Simulation:
         """Take robot ``index`` out of the run: it stops where it is and stays an obstacle; its
         last published map stays in the merge; it is given no goals and senses nothing."""
         robot = self.robots[index]
+        if robot.alive:
+            robot.failed_at = self.now
         robot.alive = False
         robot.v = robot.w = 0.0
         robot.command = STOP
@@ -248,30 +266,48 @@ class Simulation:
                 robot.nav.update_map(robot.belief.publish(), robot.belief.published_spec)
         self.map_stamp += 1
 
-    def _merge(self) -> None:
+    def _merge(self, t: float) -> None:
         merged, self.merged_spec = merge_aligned(self.published_maps(), self.published_specs())
         merged.flags.writeable = False
         self.merged = merged
         self.map_stamp += 1
+        if self.radio is not None:  # the robots exchange what they have at the merge period
+            self.radio.exchange(self, t)
 
     def _decide(self, t: float) -> None:
+        if self.radio is None:
+            self._send(self._ask(self.strategy, self.observation_model.observe(self, t)), t)
+            return
+        # limited communication: each live robot's own instance decides on what that robot
+        # knows, and only its own goal is used (docs/conditions.md)
+        for i, strategy in enumerate(self.team_strategies):
+            if self.robots[i].alive:
+                goals = self._ask(strategy, self.radio.observe(self, t, i))
+                self._send({i: goals[i]} if i in goals else {}, t)
+
+    def _ask(self, strategy: Strategy, obs) -> dict:
         name = self.scenario.strategy
         try:
-            goals = self.strategy.decide(self.observation_model.observe(self, t))
+            goals = strategy.decide(obs)
         except Exception as exc:  # a user strategy may raise anything: the run records it
             raise StrategyError(f"strategy '{name}' raised {type(exc).__name__}: {exc}") from exc
         if not isinstance(goals, dict):
             raise StrategyError(f"strategy '{name}' returned {type(goals).__name__}, not a dict")
-        for index, goal in goals.items():
+        for index in goals:
             if not isinstance(index, (int, np.integer)) or not 0 <= index < len(self.robots):
                 raise StrategyError(f"strategy '{name}' returned a goal for unknown robot {index!r}")
-            robot = self.robots[int(index)]
+        return {int(index): goal for index, goal in goals.items()}
+
+    def _send(self, goals: dict, t: float) -> None:
+        name = self.scenario.strategy
+        for index, goal in goals.items():
+            robot = self.robots[index]
             if not robot.alive:
                 continue
             if goal is None:
                 robot.nav.cancel()
                 continue
-            point = self._check_goal(name, int(index), goal)
+            point = self._check_goal(name, index, goal)
             cell = self.spec.cell_of(*point)
             if point != robot.nav.goal and (not self.spec.contains_cell(*cell)
                                             or self.truth_data[cell] != FREE):
@@ -319,14 +355,17 @@ class Simulation:
     def step(self, step: int, progress: ProgressFn | None = None) -> str | None:
         """Simulation step ``step`` (0, 1, ...) through every phase, in order; the stop reason of
         the evaluation if one ran and ended the run, else None. :meth:`run` calls it in a loop."""
-        t = step * self.dt
+        t = self.now = step * self.dt
+        for index, at in self.failures.items():
+            if t >= at - 1e-9 and self.robots[index].alive:
+                self.take_out(index)
         if step > 0:
             self._move()
         self._sense(t)
         if self.publish.due(t):
             self._publish()
         if self.merge.due(t):
-            self._merge()
+            self._merge(t)
         if self.decide.due(t):
             self._decide(t)
         if self.observe.due(t):
@@ -359,7 +398,12 @@ class Simulation:
         reason = None
         step = 0
         try:
-            self.strategy.reset(team, self.strategy_rng)
+            if self.radio is None:
+                self.strategy.reset(team, self.strategy_rng)
+            else:  # each robot runs a copy of the strategy as it is now (a wrapper included)
+                self.team_strategies = [copy.deepcopy(self.strategy) for _ in self.robots]
+                for strategy, rng in zip(self.team_strategies, self.team_rngs, strict=True):
+                    strategy.reset(team, rng)
             while reason is None:
                 reason = self.step(step, progress)
                 step += 1
@@ -382,6 +426,9 @@ class Simulation:
             thesis_total_m2=self.thesis_total_m2,
             goals_in_walls=self.goals_in_walls,
             goals_unreachable=sum(r.nav.unreachable for r in self.robots),
+            failed_at=tuple(r.failed_at for r in self.robots),
+            comms=None if self.radio is None else CommsCount(
+                self.radio.messages, self.radio.bytes, tuple(self.radio.out_of_contact)),
             wall_time_s=time.perf_counter() - self.wall_start)
         identity = {"world": self.world.name, "start": sc.start, "strategy": sc.strategy,
                     "robots": sc.robots, "seed": sc.seed, "run_name": sc.name()}

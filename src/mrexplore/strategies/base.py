@@ -91,6 +91,12 @@ class Observation:
             strategy can skip work when nothing new arrived.
         alive: whether each robot takes part (empty: all do).
         robot_specs: geometry of each robot map (empty: every map has ``spec``'s geometry).
+        me: the robot whose view this is, under limited communication (``comms``): every field
+            is then what robot ``me`` knows (its own merged map, the maps, poses, goals and
+            statuses it last received, ``docs/conditions.md``) and only its goal is used. None:
+            the central node that reads every topic (the thesis' set-up).
+        heard: with ``me``, the simulated time [s] at which robot ``me`` last heard each robot
+            (its own entry: now; ``-inf``: never); empty otherwise.
     """
 
     time: float
@@ -103,6 +109,8 @@ class Observation:
     map_stamp: int = 0
     alive: tuple[bool, ...] = ()
     robot_specs: tuple[GridSpec, ...] = ()
+    me: int | None = None
+    heard: tuple[float, ...] = ()
 
     def robot_spec(self, index: int) -> GridSpec:
         """Geometry of ``robot_maps[index]``."""
@@ -156,6 +164,11 @@ class StrategySpec:
         preset: parameter values that this name sets over the dataclass defaults
             (``cfe-thesis`` is ``cfe`` with the thesis' Appendix F values).
         hooks: names of the optional hooks (:data:`HOOKS`) its strategies offer.
+        decentralised: the original runs one node per robot, each deciding its own goal from what
+            it knows, so under limited communication each robot's instance may decide for
+            ``obs.me`` alone. False: a central node decides for the team; under limited
+            communication every robot runs its own copy of it on its own view and follows its
+            own goal (``docs/conditions.md``).
     """
 
     name: str
@@ -164,6 +177,7 @@ class StrategySpec:
     factory: Callable[[Any], Strategy]
     preset: tuple[tuple[str, Any], ...] = ()
     hooks: tuple[str, ...] = ()
+    decentralised: bool = False
 
     def __post_init__(self) -> None:
         unknown = sorted(set(self.hooks) - set(HOOKS))

@@ -272,7 +272,9 @@ class CFE:
         detection, filtered = self._perceive(obs)
         changes: dict[int, Point | None] = {}
         robots_debug = []
-        for i in range(n):
+        # one node per robot in the original: under limited communication this instance is
+        # robot ``obs.me``'s node alone (docs/conditions.md)
+        for i in range(n) if obs.me is None else (obs.me,):
             info = self._step_module(i, obs, detection)
             module = self._modules[i]
             if module.has_goal and module.goal is not None:
@@ -437,6 +439,7 @@ SPEC = StrategySpec(
     CFEParams,
     CFE,
     hooks=("debug",),
+    decentralised=True,
 )
 THESIS_SPEC = StrategySpec(
     "cfe-thesis",
@@ -445,4 +448,5 @@ THESIS_SPEC = StrategySpec(
     CFE,
     preset=THESIS_PRESET,
     hooks=("debug",),
+    decentralised=True,
 )
