@@ -262,6 +262,65 @@ class SimConfig:
                               "while no robot has an active goal, or 3x this long in any case", gt=0.0)
 
 
+FEATURES = ("akaze", "orb")  # merge.feature values
+
+
+@dataclasses.dataclass(frozen=True)
+class OdometryConfig:
+    """Pose drift (off by default: exact poses, the thesis' set-up). With ``drift`` each robot
+    believes an odometry pose with gmapping's motion-model noise and maps and navigates with it;
+    ``correction`` matches each scan against the robot's own map, the role of gmapping's scan
+    matcher (``docs/conditions.md``)."""
+
+    drift: bool = param(False, "robots believe a noisy odometry pose (off: exact poses, the thesis' set-up)")
+    srr: float = param(0.01, "translation noise per translation [m/m] (source: navigation.launch srr; "
+                       "openslam_gmapping motionmodel.cpp drawFromMotion)", ge=0.0, le=1.0)
+    srt: float = param(0.02, "heading noise per translation [rad/m] (source: navigation.launch srt)",
+                       ge=0.0, le=1.0)
+    str: float = param(0.01, "translation noise per rotation [m/rad] (source: navigation.launch str)",
+                       ge=0.0, le=1.0)
+    stt: float = param(0.02, "heading noise per rotation [rad/rad] (source: navigation.launch stt)",
+                       ge=0.0, le=1.0)
+    correction: bool = param(True, "scan-to-map correction of the believed pose (off: raw drift)")
+    lstep: float = param(0.05, "matcher: first translation step [m] (source: navigation.launch lstep)",
+                         gt=0.0, le=1.0)
+    astep: float = param(0.05, "matcher: first rotation step [rad] (source: navigation.launch astep)",
+                         gt=0.0, le=1.0)
+    iterations: int = param(5, "matcher: step halvings (source: navigation.launch iterations)", ge=1, le=20)
+    sigma: float = param(0.05, "matcher: end-point likelihood width [m] (source: navigation.launch sigma)",
+                         gt=0.0, le=1.0)
+    beam_skip: int = param(4, "matcher: use every this-many-th beam (gmapping lskip 0 uses all; "
+                           "a speed choice)", ge=1, le=100)
+    max_correction: float = param(0.3, "matcher: a correction farther than this from odometry [m] is "
+                                  "refused (hill climbing cannot go farther than ~2 lstep per iteration)",
+                                  gt=0.0, le=10.0)
+
+
+@dataclasses.dataclass(frozen=True)
+class MergeConfig:
+    """Map merging: with the start transforms known (default, the thesis' set-up) or estimated from
+    the maps themselves, as multirobot_map_merge does without ``known_init_poses``."""
+
+    known_starts: bool = param(True, "the start transforms are known (off: each robot maps in its own "
+                               "frame and the merger estimates the transforms; source: map_merge "
+                               "known_init_poses)")
+    estimation_rate: float = param(0.5, "transform estimation rate [Hz] (source: map_merge.cpp "
+                                   "estimation_rate default 0.5)", gt=0.0, le=100.0)
+    confidence: float = param(1.0, "a match is used when inliers / (8 + 0.3 matches) exceeds this "
+                              "(source: map_merge.cpp estimation_confidence default 1.0; the seed's "
+                              "map_merge.launch sets 0.5 but runs known_init_poses)", ge=0.0, le=100.0)
+    feature: str = param("akaze", "feature detector (source: map_merge estimateTransforms uses AKAZE)",
+                         choices=FEATURES)
+    match_conf: float = param(0.3, "ratio test: nearest < (1 - match_conf) x second nearest (source: "
+                              "OpenCV BestOf2NearestMatcher match_conf default 0.3)", gt=0.0, lt=1.0)
+    ransac_px: float = param(3.0, "RANSAC inlier distance [cells] (source: OpenCV "
+                             "estimateAffinePartial2D ransacReprojThreshold default 3)", gt=0.0, le=100.0)
+    max_scale_error: float = param(0.05, "refuse a match whose scale is off by more than this (maps of "
+                                   "one resolution: a rigid transform; not in map_merge)", gt=0.0, le=1.0)
+    min_known: int = param(2000, "a map takes part once it knows this many cells (map_merge skips "
+                           "empty maps)", ge=0)
+
+
 SECTIONS: dict[str, type] = {
     "robot": RobotConfig,
     "lidar": LidarConfig,
@@ -269,6 +328,8 @@ SECTIONS: dict[str, type] = {
     "nav": NavConfig,
     "local": LocalPlannerConfig,
     "sim": SimConfig,
+    "odometry": OdometryConfig,
+    "merge": MergeConfig,
 }
 
 
@@ -288,6 +349,8 @@ class Scenario:
     nav: NavConfig = NavConfig()
     local: LocalPlannerConfig = LocalPlannerConfig()
     sim: SimConfig = SimConfig()
+    odometry: OdometryConfig = OdometryConfig()
+    merge: MergeConfig = MergeConfig()
     run_name: str = param("", "run folder name; empty: [WORLD]_[TYPE]_[CODE]_[RUN]")
 
     def check(self) -> Scenario:

@@ -102,6 +102,8 @@ class Trace:
     thesis_ratio: list[float] = field(default_factory=list)
     poses: list[tuple[float, ...]] = field(default_factory=list)  # x1, y1, yaw1, x2, ...
     distances: list[tuple[float, ...]] = field(default_factory=list)
+    # columns a condition adds (pose error under drift ...), one value per sample, after the rest
+    extra: dict[str, list[float]] = field(default_factory=dict)
 
     def add(self, t: float, completeness: float, area: float, ratio: float,
             poses: list[tuple[float, float, float]], distances: list[float]) -> None:
@@ -112,11 +114,16 @@ class Trace:
         self.poses.append(tuple(v for pose in poses for v in pose))
         self.distances.append(tuple(distances))
 
+    def add_extra(self, values: dict[str, float]) -> None:
+        """The extra columns of the sample just added (every sample has the same ones)."""
+        for name, value in values.items():
+            self.extra.setdefault(name, []).append(value)
+
     def columns(self) -> list[str]:
         cols = ["time_s", "completeness", "explored_area_m2", "thesis_explored_ratio"]
         for i in range(1, self.n_robots + 1):
             cols += [f"r{i}_x", f"r{i}_y", f"r{i}_yaw", f"r{i}_dist_m"]
-        return cols
+        return cols + list(self.extra)
 
     def rows(self) -> list[list[float]]:
         out = []
@@ -124,7 +131,7 @@ class Trace:
             row = [t, self.completeness[k], self.explored_area[k], self.thesis_ratio[k]]
             for i in range(self.n_robots):
                 row += [*self.poses[k][3 * i:3 * i + 3], self.distances[k][i]]
-            out.append(row)
+            out.append(row + [values[k] for values in self.extra.values()])
         return out
 
 

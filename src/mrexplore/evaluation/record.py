@@ -26,8 +26,9 @@ from typing import Any
 import numpy as np
 
 from mrexplore.evaluation.metrics import THRESHOLDS, Trace, map_accuracy, map_overlap, time_to
-from mrexplore.grid import FREE, OCCUPIED, UNKNOWN, GridSpec
-from mrexplore.robot.merge import paste, union_spec
+from mrexplore.grid import FREE, OCCUPIED, UNKNOWN, GridSpec, Pose
+from mrexplore.robot.merge import IDENTITY as NO_MOVE
+from mrexplore.robot.merge import merge_maps, paste, union_spec
 
 # identity of a run: who ran what; a record's grid columns in a batch come first
 IDENTITY = ("world", "start", "strategy", "robots", "seed", "run_name")
@@ -54,6 +55,8 @@ class Evidence:
         goals_unreachable: goals navigation aborted because no plan reached them.
         merged_spec: geometry of ``merged``; robot_specs: of each robot map; truth_spec: of
             ``truth``. All on one lattice (None / empty: every map has the truth's geometry).
+        robot_frames: the true pose of each robot map's frame in the world (empty: the world
+            frame, the known starts); a map in its own frame is placed on the truth by it.
     """
 
     trace: Trace
@@ -71,6 +74,19 @@ class Evidence:
     merged_spec: GridSpec | None = None
     robot_specs: tuple[GridSpec, ...] = ()
     truth_spec: GridSpec | None = None
+    robot_frames: tuple[Pose, ...] = ()
+
+    def robot_map_on_truth(self, i: int) -> np.ndarray:
+        """Robot ``i``'s map on the truth's cells, placed by its true frame (unknown beyond it)."""
+        grid = self.robot_maps[i]
+        spec = self.robot_specs[i] if self.robot_specs else self.truth_spec
+        truth_spec = self.truth_spec
+        if spec is None or truth_spec is None:
+            return grid
+        frame = self.robot_frames[i] if self.robot_frames else NO_MOVE
+        if frame == NO_MOVE:
+            return paste(grid, spec, truth_spec)
+        return merge_maps([grid], [spec], [frame], truth_spec)
 
     def merged_on_truth(self) -> np.ndarray:
         """The merged map on the truth's cells (unknown where it does not reach)."""
@@ -117,6 +133,13 @@ def _total(e: Evidence) -> float:
 
 def _mean(e: Evidence) -> float:
     return _total(e) / len(e.distances) if e.distances else 0.0
+
+
+def _extra(e: Evidence, suffix: str, reduce: Callable[[np.ndarray], Any]) -> float | None:
+    """``reduce`` over every sample of the trace's extra columns ``r<i>_<suffix>`` (None when
+    the run has none: the condition was off)."""
+    values = [v for key, column in e.trace.extra.items() if key.endswith(f"_{suffix}") for v in column]
+    return float(reduce(np.asarray(values))) if values else None
 
 
 @dataclasses.dataclass(frozen=True)
@@ -220,6 +243,18 @@ METRICS: tuple[Metric, ...] = (
     Metric("map_accuracy", "", "known merged cells whose state matches the truth / known cells",
            lambda e: map_accuracy(e.merged_on_truth(), e.truth), summary=True, in_report=True,
            bounds=(0.0, 1.0)),
+    Metric("robot_map_accuracy", "", "per robot: known cells of its map (placed by its true map "
+           "frame) whose state matches the truth / its known cells",
+           lambda e: [map_accuracy(e.robot_map_on_truth(i), e.truth) for i in range(len(e.robot_maps))],
+           shape="per_robot", column="map_accuracy", bounds=(0.0, 1.0)),
+    Metric("pose_error_mean_m", "m", "pose drift: believed against true position, mean over "
+           "evaluations and robots (null: exact poses)", lambda e: _extra(e, "pose_err_m", np.mean)),
+    Metric("pose_error_max_m", "m", "pose drift: largest position error of any robot at any "
+           "evaluation (null: exact poses)", lambda e: _extra(e, "pose_err_m", np.max), summary=True),
+    Metric("heading_error_mean_deg", "deg", "pose drift: believed against true heading, mean over "
+           "evaluations and robots (null: exact poses)", lambda e: _extra(e, "heading_err_deg", np.mean)),
+    Metric("heading_error_max_deg", "deg", "pose drift: largest heading error (null: exact poses)",
+           lambda e: _extra(e, "heading_err_deg", np.max)),
     Metric("explorable_cells", "", "free truth cells 8-connected to a start, plus the occupied "
            "cells next to them", lambda e: e.explorable_cells),
     Metric("goals_in_walls", "", "strategy goals sent into a wall (their cell is not free in the "

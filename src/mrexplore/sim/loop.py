@@ -34,10 +34,12 @@ from mrexplore.errors import InputError, StrategyError
 from mrexplore.evaluation.metrics import Explorable, Trace
 from mrexplore.evaluation.record import Evidence, run_record
 from mrexplore.grid import FREE, OCCUPIED, GridSpec, OccupancyMap, Point, Pose
+from mrexplore.robot.frames import IDENTITY
 from mrexplore.robot.mapping import RobotMap
 from mrexplore.robot.merge import merge_aligned, paste
 from mrexplore.robot.navigation import STOP, Command, Navigator
 from mrexplore.robot.status import GoalStatus
+from mrexplore.sim.drift import Drift
 from mrexplore.sim.kinematics import disc_hits_cells, discs_overlap, integrate, limit_velocity
 from mrexplore.sim.observe import FullKnowledge, ObservationModel
 from mrexplore.sim.raycast import RayCaster
@@ -146,6 +148,9 @@ class Simulation:
         self.stop_rule = StopRule(sim)
         self.truth_data = truth.data
         self.goals_in_walls = 0
+        # pose drift (docs/conditions.md): None when poses are exact, the thesis' set-up
+        self.drift = Drift.of(scenario.odometry, scenario.seed, [IDENTITY] * n) \
+            if scenario.odometry.drift else None
 
     # -- the team as the observation model sees it (TeamView) --------------------------------
     def published_maps(self) -> list[np.ndarray]:
@@ -155,7 +160,12 @@ class Simulation:
         return [r.belief.published_spec for r in self.robots]
 
     def poses(self) -> list[Pose]:
-        return [r.pose for r in self.robots]
+        return [self.believed(i) for i in range(len(self.robots))]
+
+    def believed(self, i: int) -> Pose:
+        """Robot ``i``'s pose as it believes it (its true pose unless poses drift)."""
+        pose = self.robots[i].pose
+        return pose if self.drift is None else self.drift.believed(i, pose)
 
     def goals(self) -> list[Point | None]:
         return [r.nav.goal for r in self.robots]
@@ -216,7 +226,12 @@ class Simulation:
                 if moved < m.linear_update and turned < m.angular_update:
                     continue
             scan = self._scan(i, t)
-            robot.belief.integrate(scan.x, scan.y, scan.angles, scan.ranges, m,
+            sx, sy, angles = scan.x, scan.y, scan.angles
+            if self.drift is not None:  # the scan goes in at the pose the robot believes
+                pose = self.drift.scan_pose(i, robot.pose, scan, m)
+                sx, sy = (float(v) for v in self.drift.odometry[i].to_map(sx, sy))
+                angles = angles + (pose.yaw - robot.pose.yaw)
+            robot.belief.integrate(sx, sy, angles, scan.ranges, m,
                                    self.scenario.lidar.range_max)
             robot.scan_pose, robot.scan_time = robot.pose, t
 
@@ -240,12 +255,19 @@ class Simulation:
             valid = np.isfinite(scan.ranges)
             r = np.where(valid, scan.ranges, 0.0)
             points = np.stack([scan.x + r * np.cos(scan.angles), scan.y + r * np.sin(scan.angles)], axis=1)
-            robot.nav.observe(robot.pose, (scan.x, scan.y), points, valid)
+            sx, sy = scan.x, scan.y
+            if self.drift is not None:  # the costmaps hold the laser in the robot's map frame
+                odometry = self.drift.odometry[i]
+                points = np.stack(odometry.to_map(points[:, 0], points[:, 1]), axis=1)
+                sx, sy = (float(v) for v in odometry.to_map(sx, sy))
+            robot.nav.observe(self.believed(i), (sx, sy), points, valid)
 
     def _publish(self) -> None:
-        for robot in self.robots:
+        for i, robot in enumerate(self.robots):
             if robot.alive:
                 robot.nav.update_map(robot.belief.publish(), robot.belief.published_spec)
+                if self.drift is not None:
+                    self.drift.refresh(i, robot.belief.logodds, robot.belief.spec)
         self.map_stamp += 1
 
     def _merge(self) -> None:
@@ -276,7 +298,7 @@ class Simulation:
             if point != robot.nav.goal and (not self.spec.contains_cell(*cell)
                                             or self.truth_data[cell] != FREE):
                 self.goals_in_walls += 1  # still sent: navigation aborts it, as move_base would
-            robot.nav.send_goal(point, robot.pose, t)
+            robot.nav.send_goal(point, self.believed(int(index)), t)
 
     def _check_goal(self, name: str, index: int, goal) -> Point:
         try:
@@ -296,8 +318,9 @@ class Simulation:
         for i, robot in enumerate(self.robots):
             if not robot.alive:
                 continue
-            mates = [(r.pose.x, r.pose.y) for j, r in enumerate(self.robots) if j != i]
-            robot.command = robot.nav.step(robot.pose, t, mates, robot.blocked_by_robot,
+            believed = self.poses()
+            mates = [(p.x, p.y) for j, p in enumerate(believed) if j != i]
+            robot.command = robot.nav.step(believed[i], t, mates, robot.blocked_by_robot,
                                            robot.bumped, robot.v, robot.w)
 
     def _evaluate(self, t: float, progress: ProgressFn | None) -> str | None:
@@ -311,6 +334,8 @@ class Simulation:
         poses = [(r.pose.x, r.pose.y, r.pose.yaw) for r in self.robots]
         self.trace.add(t, completeness, area, area / self.thesis_total_m2, poses,
                        [r.distance for r in self.robots])
+        if self.drift is not None:
+            self.trace.add_extra(self.drift.errors([r.pose for r in self.robots]))
         if progress is not None:
             progress(t, completeness)
         live = [r.nav.status for r in self.robots if r.alive]
