@@ -262,7 +262,7 @@ class SimConfig:
                               "while no robot has an active goal, or 3x this long in any case", gt=0.0)
 
 
-FEATURES = ("akaze", "orb")  # merge.feature values
+FEATURES = ("orb", "sift", "akaze")  # merge.feature values
 
 
 @dataclasses.dataclass(frozen=True)
@@ -309,7 +309,8 @@ class MergeConfig:
     confidence: float = param(1.0, "a match is used when inliers / (8 + 0.3 matches) exceeds this "
                               "(source: map_merge.cpp estimation_confidence default 1.0; the seed's "
                               "map_merge.launch sets 0.5 but runs known_init_poses)", ge=0.0, le=100.0)
-    feature: str = param("akaze", "feature detector (source: map_merge estimateTransforms uses AKAZE)",
+    feature: str = param("orb", "feature detector (map_merge uses AKAZE, which OpenCV 5 moved to "
+                         "opencv-contrib; ORB is map_merge's other choice, FeatureType::ORB)",
                          choices=FEATURES)
     match_conf: float = param(0.3, "ratio test: nearest < (1 - match_conf) x second nearest (source: "
                               "OpenCV BestOf2NearestMatcher match_conf default 0.3)", gt=0.0, lt=1.0)

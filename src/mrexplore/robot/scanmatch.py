@@ -26,7 +26,12 @@ _MOVES = np.array([(1, 0, 0), (-1, 0, 0), (0, -1, 0), (0, 1, 0), (0, 0, 1), (0, 
 
 def likelihood_field(logodds: np.ndarray, resolution: float, sigma: float) -> np.ndarray:
     """float32 of ``logodds.shape``: ``exp(-d^2 / (2 sigma^2))``, ``d`` [m] the distance from a
-    cell centre to the nearest occupied cell (log-odds > 0); all zeros for a map with no wall."""
+    cell centre to the nearest occupied cell's centre (log-odds > 0); all zeros for a map with no
+    wall. A beam ends on a wall's face, half a cell before the peak: with the forward-only laser
+    a single match is pulled up to about a cell ahead (measured: 0.09-0.13 m on office from a
+    0.1 m guess); in the loop, where each match starts from the last one, the error stays
+    bounded (docs/conditions.md). A field peaked at the faces was tried and drifted more in the
+    loop (0.61 m in 90 s on office against 0.51 m uncorrected)."""
     occupied = logodds > 0.0
     if not occupied.any():
         return np.zeros(logodds.shape, dtype=np.float32)

@@ -148,6 +148,9 @@ class Simulation:
         self.stop_rule = StopRule(sim)
         self.truth_data = truth.data
         self.goals_in_walls = 0
+        if not scenario.merge.known_starts:
+            raise InputError("merge.known_starts=false: merging without known starts is not in the "
+                             "loop yet (robot/align.py estimates the transforms; docs/conditions.md)")
         # pose drift (docs/conditions.md): None when poses are exact, the thesis' set-up
         self.drift = Drift.of(scenario.odometry, scenario.seed, [IDENTITY] * n) \
             if scenario.odometry.drift else None
