@@ -304,8 +304,6 @@ class MergeConfig:
     known_starts: bool = param(True, "the start transforms are known (off: each robot maps in its own "
                                "frame and the merger estimates the transforms; source: map_merge "
                                "known_init_poses)")
-    estimation_rate: float = param(0.5, "transform estimation rate [Hz] (source: map_merge.cpp "
-                                   "estimation_rate default 0.5)", gt=0.0, le=100.0)
     confidence: float = param(1.0, "a match is used when inliers / (8 + 0.3 matches) exceeds this "
                               "(source: map_merge.cpp estimation_confidence default 1.0; the seed's "
                               "map_merge.launch sets 0.5 but runs known_init_poses)", ge=0.0, le=100.0)
@@ -318,8 +316,6 @@ class MergeConfig:
                              "estimateAffinePartial2D ransacReprojThreshold default 3)", gt=0.0, le=100.0)
     max_scale_error: float = param(0.05, "refuse a match whose scale is off by more than this (maps of "
                                    "one resolution: a rigid transform; not in map_merge)", gt=0.0, le=1.0)
-    min_known: int = param(2000, "a map takes part once it knows this many cells (map_merge skips "
-                           "empty maps)", ge=0)
 
 
 SECTIONS: dict[str, type] = {
