@@ -10,7 +10,8 @@ Run it in each checkout to compare (each with its own installed package)::
 ``--rename old=new`` maps a metric key of the older set to its newer name (the seed thesis'
 variants were once called ``seed_*``, now ``thesis_*``). Scenario parameters and metric keys that
 only the newer set has are listed, not counted as differences. ``--set KEY=VALUE`` passes a setting
-to every run (``--set timing.vary=false`` compares against a set made before the variation model). Exit code 1 when any metric differs.
+to every run (``--set timing.vary=false`` compares against a set made before the variation
+model). Exit code 1 when any metric differs.
 """
 
 from __future__ import annotations

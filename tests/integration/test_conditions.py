@@ -1,8 +1,9 @@
 """Limited communication and robot failures in whole runs (docs/conditions.md).
 
 The baseline ``data/conditions_off_baseline.json`` holds the metrics of three short default
-runs made at the commit before these conditions existed (688f4b6), with every metric but the
-machine-dependent ones, the version and the scenario echo. Should a later change of the
+runs, with every metric but the machine-dependent ones, the version and the scenario echo: made at
+the commit before these conditions existed (688f4b6), made again when the run-to-run variation
+(``timing.*``) became the default and these conditions were merged with it. Should a later change of the
 simulator's behaviour move them on purpose, regenerate the file with the runs of
 :func:`baseline_runs` and say so in the commit.
 """
