@@ -319,6 +319,15 @@ class Simulation:
     def step(self, step: int, progress: ProgressFn | None = None) -> str | None:
         """Simulation step ``step`` (0, 1, ...) through every phase, in order; the stop reason of
         the evaluation if one ran and ended the run, else None. :meth:`run` calls it in a loop."""
+        t = self.begin_step(step)
+        if self.decide.due(t):
+            self._decide(t)
+        return self.end_step(t, progress)
+
+    def begin_step(self, step: int) -> float:
+        """The phases of step ``step`` before the decision (move, sense, publish, merge); returns
+        the step's time [s]. With :meth:`end_step` it lets a caller that must answer the decision
+        itself (the RL environment, ``mrexplore.env``) stop between the two halves of a step."""
         t = step * self.dt
         if step > 0:
             self._move()
@@ -327,8 +336,11 @@ class Simulation:
             self._publish()
         if self.merge.due(t):
             self._merge()
-        if self.decide.due(t):
-            self._decide(t)
+        return t
+
+    def end_step(self, t: float, progress: ProgressFn | None = None) -> str | None:
+        """The phases of the step at time ``t`` [s] after the decision (observe, navigate,
+        evaluate); the stop reason as :meth:`step` returns it."""
         if self.observe.due(t):
             self._observe(t)
         self._navigate(t)
@@ -342,24 +354,26 @@ class Simulation:
         sc = self.scenario
         return sc.local.xy_goal_tolerance if sc.nav.controller == "rollout" else sc.nav.goal_tolerance
 
-    # -- the loop ----------------------------------------------------------------------------
-    def run(self, progress: ProgressFn | None = None) -> RunResult:
-        """Run to a stop reason and return the result."""
-        n = len(self.robots)
-        # what a ROS node knows before the maps arrive: the resolution, the launch file's
-        # initial map boxes, and (for rrt_exploration) the region its operator clicks
-        team = TeamInfo(n_robots=n, start_poses=tuple(self.starts), resolution=self.spec.resolution,
-                        robot_radius=self.scenario.robot.radius,
+    def team_info(self) -> TeamInfo:
+        """What the strategy is told before the run: what a ROS node knows before the maps
+        arrive (the resolution, the launch file's initial map boxes, and, for rrt_exploration,
+        the region its operator clicks)."""
+        return TeamInfo(n_robots=len(self.robots), start_poses=tuple(self.starts),
+                        resolution=self.spec.resolution, robot_radius=self.scenario.robot.radius,
                         sensor_range=min(self.scenario.mapping.used_range,
                                          self.scenario.lidar.range_max),
                         goal_tolerance=self._goal_tolerance(),
                         initial_specs=tuple(r.belief.anchor for r in self.robots),
                         region=self.spec.bounds)
+
+    # -- the loop ----------------------------------------------------------------------------
+    def run(self, progress: ProgressFn | None = None) -> RunResult:
+        """Run to a stop reason and return the result."""
         error = None
         reason = None
         step = 0
         try:
-            self.strategy.reset(team, self.strategy_rng)
+            self.strategy.reset(self.team_info(), self.strategy_rng)
             while reason is None:
                 reason = self.step(step, progress)
                 step += 1
