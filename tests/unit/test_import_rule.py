@@ -9,7 +9,7 @@ Layers, lowest first (``mrexplore/__init__`` is the package's facade and is not 
     4  io
     5  experiments
     6  analysis
-    7  cli
+    7  cli   env (the RL environments: a top layer that nothing imports)
 
 A module imports only modules of its own package or of a lower layer, never a higher one, even
 inside a function; belief packages never import truth packages; and there are no import cycles
@@ -28,7 +28,7 @@ LAYERS = {
     "errors": 0, "params": 0, "grid": 0, "config": 0, "imaging": 0, "_kernels": 0, "_rollout": 0,
     "world": 1, "robot": 1,
     "strategies": 2, "evaluation": 2,
-    "sim": 3, "io": 4, "experiments": 5, "analysis": 6, "cli": 7,
+    "sim": 3, "io": 4, "experiments": 5, "analysis": 6, "cli": 7, "env": 7,
 }
 TRUTH = {"world", "sim"}
 BELIEF = {"robot", "strategies"}
