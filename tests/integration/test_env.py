@@ -6,6 +6,7 @@ Episodes are short (the warehouse, 3 to 12 simulated seconds), so the file runs 
 from __future__ import annotations
 
 import dataclasses
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -192,6 +193,13 @@ def test_bad_settings_are_refused_with_the_key():
         ExplorationEnv(short(), n_frontier=3)
     with pytest.raises(ParameterError, match="env.action"):
         ExplorationEnv(short(), action="teleport")
+
+
+@pytest.mark.parametrize("index", range(2))
+def test_the_examples_of_docs_rl_run(index):
+    blocks = re.findall(r"```python\n(.*?)```", (ROOT / "docs" / "rl.md").read_text(), flags=re.S)
+    assert len(blocks) == 2
+    exec(compile(blocks[index], f"rl.md[{index}]", "exec"), {})
 
 
 def test_random_policy_example_runs():
