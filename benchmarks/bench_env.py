@@ -79,7 +79,7 @@ def main() -> None:
     print(f"episodes of {args.max_time:g} s simulated, median of {args.repeat}")
     print(f"load average (1, 5, 15 min): {', '.join(f'{v:.1f}' for v in os.getloadavg())}")
     print(f"{'case':50} {'steps':>6} {'steps/s':>8} {'per CPU s':>9} {'sim s/step':>10} {'RTF':>7} "
-          f"{'env share':>9}")
+          f"{'env share':>9}  end")
     for label, scenario_settings, env_settings in CASES:
         settings = {"world": "warehouse", **scenario_settings}
         scenario = Scenario(**settings, sim=SimConfig(max_time=args.max_time))
@@ -90,7 +90,7 @@ def main() -> None:
         cpu = statistics.median(r[4] for r in runs)
         own = statistics.median(r[3] / r[2] for r in runs)
         print(f"{label:50} {steps:6d} {steps / wall:8.1f} {steps / cpu:9.1f} {sim_s / steps:10.2f} "
-              f"{sim_s / wall:6.1f}x {own:8.1%}")
+              f"{sim_s / wall:6.1f}x {own:8.1%}  {env.reason}")
 
 
 if __name__ == "__main__":
