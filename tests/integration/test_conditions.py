@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mrexplore.config import CommsConfig, FailuresConfig, Scenario, SimConfig
+from mrexplore.config import CommsConfig, FailuresConfig, Scenario, SimConfig, TimingConfig
 from mrexplore.grid import FREE, OCCUPIED, UNKNOWN, GridSpec, OccupancyMap
 from mrexplore.sim.loop import Simulation, run
 from mrexplore.world import write_map
@@ -74,7 +74,9 @@ def test_conditions_off_give_the_metrics_of_before(strategy):
 
 def test_robots_out_of_range_never_exchange(tmp_path):
     world = art_world(CORRIDOR, tmp_path)
+    # exact timing: the exchanges at every 0.5 s from t = 0, the evaluator's last sample at the end
     scenario = Scenario(world=world, start="2,1.5,0;32,1.5,3.14", robots=2, strategy="nearest",
+                        timing=TimingConfig(vary=False),
                         comms=CommsConfig(radius=5.0), sim=SimConfig(max_time=30.0))
     sim = Simulation(scenario)
     metrics = sim.run().metrics
@@ -108,7 +110,8 @@ def test_line_of_sight_through_the_wall_blocks_the_link(tmp_path):
 
 @pytest.mark.slow
 def test_a_failed_robot_never_moves_again_and_the_team_completes():
-    scenario = Scenario(world="warehouse", strategy="nearest", seed=1,
+    # exact timing: the evaluator samples at 5.0 s, the failure time
+    scenario = Scenario(world="warehouse", strategy="nearest", seed=1, timing=TimingConfig(vary=False),
                         failures=FailuresConfig(schedule="2@5"), sim=SimConfig(max_time=300.0))
     result = run(scenario)
     metrics = result.metrics

@@ -15,7 +15,6 @@ from mrexplore.robot import frames  # noqa: E402
 from mrexplore.robot.align import estimate  # noqa: E402
 from mrexplore.robot.merge import merge_maps  # noqa: E402
 from mrexplore.sim.loop import Simulation  # noqa: E402
-from mrexplore.strategies import TeamInfo  # noqa: E402
 
 WORLDS = ("office", "maze", "blocks", "warehouse")
 
@@ -23,17 +22,15 @@ WORLDS = ("office", "maze", "blocks", "warehouse")
 def _robot_maps(world: str) -> dict[float, tuple[np.ndarray, GridSpec]]:
     """Robot 1's published map when the team's completeness first reaches 0.3 and 0.6."""
     sim = Simulation(Scenario(world=world, strategy="nearest", sim=SimConfig(max_time=300.0)))
-    team = TeamInfo(n_robots=3, start_poses=tuple(sim.starts), resolution=0.1, robot_radius=0.18,
-                    sensor_range=50.0, goal_tolerance=0.5,
-                    initial_specs=tuple(r.belief.anchor for r in sim.robots), region=sim.spec.bounds)
-    sim.strategy.reset(team, sim.strategy_rng)
+    sim.strategy.reset(sim.team_info(), sim.strategy_rng)
     maps, step = {}, 0
     for target in (0.3, 0.6):
         while not sim.trace.completeness or sim.trace.completeness[-1] < target:
             sim.step(step)
             step += 1
-        sim._publish()
-        maps[target] = (np.array(sim.robots[0].belief.published), sim.robots[0].belief.published_spec)
+        robot = sim.robots[0].belief
+        robot.publish()  # the map as it is now, not at its last publication
+        maps[target] = (np.array(robot.published), robot.published_spec)
     return maps
 
 

@@ -192,6 +192,12 @@ class Simulation:
         self.truth_data = truth.data
         self.goals_in_walls = 0
         self.now = 0.0  # simulated time of the step under way [s]
+        if not scenario.merge.known_starts:
+            raise InputError("merge.known_starts=false: merging without known starts is not in the "
+                             "loop yet (robot/align.py estimates the transforms; docs/conditions.md)")
+        # pose drift (docs/conditions.md): None when poses are exact, the thesis' set-up
+        self.drift = Drift.of(scenario.odometry, scenario.seed, [IDENTITY] * n) \
+            if scenario.odometry.drift else None
         # conditions (docs/conditions.md), each off by default: failures and limited communication
         self.failures = failure_times(scenario.failures, n, scenario.seed)
         self.radio: RadioModel | None = None
@@ -203,12 +209,6 @@ class Simulation:
                                     [r.belief.anchor for r in self.robots])
         self.team_strategies: list[Strategy] = []  # with comms: one instance per robot
         self.team_rngs = [np.random.default_rng(s) for s in seeds[0].spawn(n)] if self.radio else []
-        if not scenario.merge.known_starts:
-            raise InputError("merge.known_starts=false: merging without known starts is not in the "
-                             "loop yet (robot/align.py estimates the transforms; docs/conditions.md)")
-        # pose drift (docs/conditions.md): None when poses are exact, the thesis' set-up
-        self.drift = Drift.of(scenario.odometry, scenario.seed, [IDENTITY] * n) \
-            if scenario.odometry.drift else None
 
     # -- the team as the observation model sees it (TeamView) --------------------------------
     def published_maps(self) -> list[np.ndarray]:
