@@ -35,6 +35,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from mrexplore.analysis.bound import bound_markdown, bound_rows
 from mrexplore.analysis.markdown import markdown
 from mrexplore.analysis.plots import draw_all
 from mrexplore.analysis.records import (
@@ -89,6 +90,9 @@ def overlaps_lines(records: Sequence[dict]) -> list[str]:
     return [thesis_overlaps_line(r) for r in _measured(records)]
 
 
+BOUNDS_DIR = "bounds"  # the batch's cache of exploration bounds (mrexplore.experiments.bound)
+
+
 @dataclass(frozen=True)
 class ReportFiles:
     """Where a report went, and the counts a CLI prints.
@@ -119,7 +123,8 @@ class ReportFiles:
 
 
 def write_report(batch_dir: str | Path, out_dir: str | Path | None = None,
-                 baseline: str | None = None, *, figures: bool = True) -> ReportFiles:
+                 baseline: str | None = None, *, figures: bool = True,
+                 bound: bool = False) -> ReportFiles:
     """Write report.md, table1/table2/summary.csv, stats.txt, overlaps.txt and figures.
 
     Args:
@@ -127,6 +132,8 @@ def write_report(batch_dir: str | Path, out_dir: str | Path | None = None,
         out_dir: where to write (default ``<batch_dir>/report``).
         baseline: the strategy the others are compared with (:func:`choose_baseline`).
         figures: also draw the box plots, trajectory sheets and completeness curves.
+        bound: compute the exploration bounds missing from ``<batch_dir>/bounds`` (else the
+            ``x bound`` table shows only those cached there).
 
     Raises:
         InputError: not a batch folder, no finished runs, or an unknown baseline.
@@ -143,6 +150,8 @@ def write_report(batch_dir: str | Path, out_dir: str | Path | None = None,
     table1 = compare(records, baseline)
     table2 = incomplete_runs(records, batch.left_out)
     stats_rows = summary(records)
+    bounds = bound_rows(records, batch_dir, batch_dir / BOUNDS_DIR, compute=bound)
+    write_table_csv(bounds, out_dir / "bound.csv")
     write_table_csv(table1, out_dir / "table1.csv")
     write_table_csv(table2, out_dir / "table2.csv")
     write_table_csv(stats_rows, out_dir / "summary.csv")
@@ -152,8 +161,8 @@ def write_report(batch_dir: str | Path, out_dir: str | Path | None = None,
     if figures:
         drawn = draw_all(records, batch_dir, out_dir / "figures", baseline)
     report = out_dir / "report.md"
-    atomic_write_text(report, markdown(batch, baseline, table1, table2, stats_rows, drawn,
-                                        out_dir))
+    text = markdown(batch, baseline, table1, table2, stats_rows, drawn, out_dir)
+    atomic_write_text(report, text + "\n".join(["", *bound_markdown(bounds), ""]))
     incomplete = sum(r.get("complete") is not True for r in records)
     return ReportFiles(out_dir, report, len(records) + len(batch.left_out), incomplete,
                        baseline, tuple(drawn), batch.left_out, batch.damaged)

@@ -37,6 +37,7 @@ def bound(world: str, start: str, robots: int | None, seed: int | None, fraction
         options = {"world": world, "start": start, "robots": robots, "seed": seed}
         scenario = build_scenario(None, options, list(sets), None)
         result, cached = scenario_bound(scenario, fraction, cache)
+        assert result is not None  # computed when not cached
     except InputError as exc:
         raise fail(str(exc)) from None
     from rich.markup import escape  # the labels hold units in brackets

@@ -18,12 +18,14 @@ SHOWN_LEFT_OUT = 5  # a half-run batch can miss hundreds of runs: the report lis
               "[default: rrt if present, else the first].")
 @click.option("--out", type=click.Path(path_type=Path),
               help="Report folder [default: BATCH_DIR/report].")
-def report(batch_dir: Path, baseline: str | None, out: Path | None) -> None:
-    """Tables (thesis Table 1 and 2, statistics), stats.txt/overlaps.txt and figures of a batch."""
+@click.option("--bound", "bound", is_flag=True, help="Compute the exploration bound of each "
+              "world, start and team not yet cached in BATCH_DIR/bounds (tens of seconds each, once).")
+def report(batch_dir: Path, baseline: str | None, out: Path | None, bound: bool) -> None:
+    """Tables (thesis Table 1 and 2, statistics, x bound), stats.txt/overlaps.txt and figures of a batch."""
     from mrexplore.analysis.report import write_report
 
     try:
-        files = write_report(batch_dir, out, baseline)
+        files = write_report(batch_dir, out, baseline, bound=bound)
     except InputError as exc:
         raise fail(str(exc)) from None
     click.echo(f"{files.runs} runs ({files.incomplete} incomplete, {files.corrupt} corrupt, "

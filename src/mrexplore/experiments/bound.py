@@ -55,8 +55,15 @@ def bound_key(scenario: Scenario, fraction: float | None = None) -> tuple[str, d
 
 
 def scenario_bound(scenario: Scenario, fraction: float | None = None,
-                   cache_dir: str | Path | None = None) -> tuple[Bound, bool]:
+                   cache_dir: str | Path | None = None, compute: bool = True
+                   ) -> tuple[Bound | None, bool]:
     """The scenario's bound, from the cache or computed (and then cached).
+
+    Args:
+        scenario: the scenario (world, starts, team and parameters).
+        fraction: share of the explorable cells (default ``scenario.sim.stop_at``).
+        cache_dir: the cache folder (default :func:`default_cache_dir`).
+        compute: compute a bound that is not cached; False: return None for it.
 
     Returns:
         ``(bound, cached)``: ``cached`` is True when it was read from the cache.
@@ -67,6 +74,8 @@ def scenario_bound(scenario: Scenario, fraction: float | None = None,
         return Bound.from_dict(json.loads(path.read_text("utf-8"))["bound"]), True
     except (OSError, ValueError, KeyError, TypeError):
         pass  # no file, or a damaged one: compute again (and replace it atomically)
+    if not compute:
+        return None, False
     world = load_world(scenario.world)
     starts = tuple(resolve_starts(world, scenario.start, scenario.robots, scenario.robot.radius,
                                   scenario.seed))

@@ -120,19 +120,45 @@ class Views:
         self.angles = np.linspace(-math.pi, math.pi, rays, endpoint=False)
         self.scratch = np.full(truth.spec.shape, np.nan, dtype=np.float32)
 
-    def seen(self, x: float, y: float) -> np.ndarray:
-        """int64 flat indices of the cells a full turn of rays from ``(x, y)`` [m] passes or hits."""
+    def seen(self, x: float, y: float, only: np.ndarray | None = None) -> np.ndarray:
+        """int64 flat indices of the cells a full turn of rays from ``(x, y)`` [m] passes or hits.
+
+        With ``only`` (int64 flat cell indices), only the rays whose direction falls within the
+        angle one of those cells subtends are cast: a ray can enter a cell only in that angle, so
+        the cells of ``only`` that are seen are the same as with every ray, for less work.
+        """
         s = self.spec
-        ranges = self.caster.cast(x, y, self.angles, self.range)
+        angles = self.angles if only is None else self.angles[self._toward(x, y, only)]
+        ranges = self.caster.cast(x, y, angles, self.range)
         hit = np.isfinite(ranges)
         cells = np.where(hit, ranges, self.range) / s.resolution
         _kernels.integrate_scan(self.scratch, (x - s.origin_x) / s.resolution,
-                                (y - s.origin_y) / s.resolution, self.angles, cells,
+                                (y - s.origin_y) / s.resolution, angles, cells,
                                 hit.astype(np.uint8), _HIT_EXTENSION, 1.0, 1.0, 1.0)
         flat = np.flatnonzero(~np.isnan(self.scratch))
         self.scratch.ravel()[flat] = np.nan
         return flat
 
+    def _toward(self, x: float, y: float, cells: np.ndarray) -> np.ndarray:
+        """bool (rays,): rays within the angle subtended by any of ``cells`` (its bounding circle)."""
+        s, n = self.spec, self.angles.size
+        cx, cy = s.point_of(*np.divmod(cells, s.cols))
+        dist = np.hypot(cx - x, cy - y)
+        half_diag = s.resolution * math.sqrt(0.5)
+        if np.any(dist <= half_diag * 1.01):
+            return np.ones(n, dtype=bool)
+        centre = np.arctan2(cy - y, cx - x)
+        half = np.arcsin(np.minimum(half_diag / dist, 1.0)) + 1e-9
+        step = 2.0 * math.pi / n
+        lo = np.ceil((centre - half + math.pi) / step).astype(np.int64)
+        hi = np.floor((centre + half + math.pi) / step).astype(np.int64)
+        width = hi - lo + 1
+        lo %= n
+        diff = np.zeros(2 * n + 1, dtype=np.int64)  # ranges may run past n: fold them back after
+        np.add.at(diff, lo, 1)
+        np.add.at(diff, lo + np.maximum(width, 0), -1)
+        count = np.cumsum(diff)[:2 * n]
+        return (count[:n] + count[n:]) > 0
 
 def _blocked_as_walls(truth: OccupancyMap) -> np.ndarray:
     """The truth with every non-free cell a wall (imported maps hold unknown truth cells)."""
@@ -192,7 +218,8 @@ def lower_bound(truth: OccupancyMap, starts: tuple[Pose, ...], model: Model,
     views = Views(truth, model.sense_range, LB_RAYS)
     for flat in order:
         x, y = spec.point_of(*divmod(int(flat), spec.cols))
-        cells = views.seen(x, y)
+        unseen = None if count < target // 2 else explorable.index[~seen[explorable.index]]
+        cells = views.seen(x, y, unseen)
         new = cells[wanted[cells] & ~seen[cells]]
         seen[new] = True
         count += new.size
