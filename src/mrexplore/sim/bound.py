@@ -42,15 +42,17 @@ from mrexplore import _kernels
 from mrexplore.config import Scenario
 from mrexplore.evaluation.metrics import Explorable
 from mrexplore.grid import FREE, OCCUPIED, OccupancyMap, Pose
+from mrexplore.imaging import dilate8
 from mrexplore.robot.planning import clearance, costmap, dijkstra
 from mrexplore.sim.raycast import RayCaster
 from mrexplore.sim.tour import Tours, solve_minmax
 
-METHOD_VERSION = 1  # bump when a change alters any result (it is part of the cache key)
+METHOD_VERSION = 3  # bump when a change alters any result (it is part of the cache key)
 LB_RAYS = 4096  # ray spacing under half a cell at 32 m: the worlds' longest sight lines
 COVER_RAYS = 2048
 COVER_STRIDE_M = 0.5  # viewpoint lattice spacing of the estimate [m]
 OCTILE16_FACTOR = 1.0 / math.cos(math.atan(0.5) / 2.0)  # 16-neighbour path / Euclidean, worst case
+_RING = np.array([(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if dr or dc])
 _HIT_EXTENSION = 0.5  # [cells]: an exact range ends on the wall cell's edge; give the hit to it
 
 
@@ -110,11 +112,26 @@ class Bound:
         return cls(**data)
 
 
+def corner_cells(truth: np.ndarray) -> np.ndarray:
+    """bool (rows, cols): non-free cells that touch free space only at a corner.
+
+    The evaluator counts them explorable (8-adjacent to a free cell), but a ray reaches one only
+    through a corner point; the simulator's range noise lets a hit land in one now and then. The
+    model counts such a cell seen with the first cell of its 3 x 3 block: generous, as a lower
+    bound may be.
+    """
+    free = truth == FREE
+    padded = np.pad(free, 1)
+    edge = padded[:-2, 1:-1] | padded[2:, 1:-1] | padded[1:-1, :-2] | padded[1:-1, 2:]
+    return ~free & ~edge & dilate8(free)
+
+
 class Views:
     """Cells seen from points: exact rays on the truth, marked with the mapping kernel's walk."""
 
     def __init__(self, truth: OccupancyMap, sense_range: float, rays: int):
         self.spec = truth.spec
+        self.corners = corner_cells(truth.data).ravel()
         self.caster = RayCaster(truth.data != FREE, truth.spec)
         self.range = sense_range
         self.angles = np.linspace(-math.pi, math.pi, rays, endpoint=False)
@@ -137,7 +154,18 @@ class Views:
                                 hit.astype(np.uint8), _HIT_EXTENSION, 1.0, 1.0, 1.0)
         flat = np.flatnonzero(~np.isnan(self.scratch))
         self.scratch.ravel()[flat] = np.nan
-        return flat
+        return self._with_corners(flat)
+
+    def _with_corners(self, flat: np.ndarray) -> np.ndarray:
+        """``flat`` plus the corner cells (:func:`corner_cells`) next to one of its cells."""
+        rows, cols = self.spec.shape
+        r, c = np.divmod(flat, cols)
+        near_r = (r[:, None] + _RING[None, :, 0]).ravel()
+        near_c = (c[:, None] + _RING[None, :, 1]).ravel()
+        inside = (near_r >= 0) & (near_r < rows) & (near_c >= 0) & (near_c < cols)
+        near = near_r[inside] * cols + near_c[inside]
+        near = near[self.corners[near]]
+        return np.union1d(flat, near) if near.size else flat
 
     def _toward(self, x: float, y: float, cells: np.ndarray) -> np.ndarray:
         """bool (rays,): rays within the angle subtended by any of ``cells`` (its bounding circle)."""
@@ -229,8 +257,12 @@ def lower_bound(truth: OccupancyMap, starts: tuple[Pose, ...], model: Model,
 
 
 def _cover(views: Views, candidates: list[tuple[float, float]], free_views: list[np.ndarray],
-           explorable: Explorable, target: int) -> list[int]:
-    """Greedy partial set cover: candidate indices until ``target`` explorable cells are seen."""
+           explorable: Explorable, target: int, nearness: np.ndarray) -> list[int]:
+    """Greedy partial set cover: candidate indices until ``target`` explorable cells are seen.
+
+    Each step takes the candidate that sees the most unseen cells; of equal ones, the one with the
+    least ``nearness`` (the path length from the nearest start), which a tour reaches soonest.
+    """
     from scipy.sparse import csr_matrix
 
     column = np.full(views.spec.rows * views.spec.cols, -1, dtype=np.int64)
@@ -250,7 +282,8 @@ def _cover(views: Views, candidates: list[tuple[float, float]], free_views: list
     chosen: list[int] = []
     while covered.sum() < target:
         gain = sees @ (~covered).astype(np.float32)
-        best = int(np.argmax(gain))  # the first of equal gains: deterministic
+        tied = np.flatnonzero(gain == gain.max())
+        best = int(tied[np.argmin(nearness[tied])])  # the first of equal ones: deterministic
         if gain[best] <= 0:
             break  # nothing left to see from the lattice: the estimate covers less
         chosen.append(best)
@@ -275,7 +308,9 @@ def estimate(truth: OccupancyMap, starts: tuple[Pose, ...], scenario: Scenario, 
     candidates = list(zip(xs.tolist(), ys.tolist(), strict=True))
     views = Views(truth, model.sense_range, COVER_RAYS)
     sensor = [(p.x, p.y) for p in starts]
-    chosen = _cover(views, candidates, [views.seen(x, y) for x, y in sensor], explorable, target)
+    nearness = np.minimum.reduce(from_start)[rows, cols]
+    chosen = _cover(views, candidates, [views.seen(x, y) for x, y in sensor], explorable, target,
+                    nearness)
     cells = [(int(rows[i]), int(cols[i])) for i in chosen]
     between = np.array([[d[c] for c in cells] for d in (dijkstra(unit, a)[0] for a in cells)])
     start_dist = np.array([[d[c] for c in cells] for d in from_start])

@@ -57,6 +57,8 @@ def solve_minmax(start_dist: np.ndarray, dist: np.ndarray) -> Tours:
         start_dist: float (m, K) distance from each robot's start to each node.
         dist: float (K, K) node-to-node distances.
     """
+    if start_dist.shape[1] == 0:  # nothing to visit
+        return Tours(tuple(() for _ in start_dist), tuple(0.0 for _ in start_dist), exact=True)
     if start_dist.shape[1] <= EXACT_MAX_NODES:
         return exact_minmax(start_dist, dist)
     return heuristic_minmax(start_dist, dist)
