@@ -78,8 +78,9 @@ def bound_markdown(rows: Sequence[dict[str, Any]]) -> list[str]:
     """The report's section: the table, and how to fill the cells that have no bound yet."""
     lines = ["## Exploration time as a multiple of the bound (bound.csv)", "",
              "x bound = mean exploration time / lower bound (no strategy can go below 1 in this "
-             "simulator); x estimate = mean exploration time / the cover-and-tour estimate (an "
-             "omnidirectional robot that knows the map; optimistic, not a bound). docs/bound.md "
+             "simulator); x estimate = mean exploration time / the cover-and-tour estimate (a "
+             "feasible plan of omnidirectional robots that know the map and sense only at their "
+             "viewpoints; not a bound: a run can beat it, x estimate < 1). docs/bound.md "
              "says how both are computed.", ""]
     if not rows:
         return lines + ["No runs."]
@@ -91,6 +92,9 @@ def bound_markdown(rows: Sequence[dict[str, Any]]) -> list[str]:
               "estimate [s]", "x bound", "x estimate"]
     lines += ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(str(x) for x in row) + " |" for row in body]
+    if any(r["lower_bound_s"] == 0.0 for r in rows):
+        lines += ["", "A bound of 0: in the model the starts already see the fraction (all around, at "
+                  "once), so no multiple is shown."]
     if any(r["lower_bound_s"] is None for r in rows):
         lines += ["", "n/a bound: not computed yet for that cell (`mrexplore report --bound` "
                   "computes and caches it, tens of seconds per world, start and team)."]

@@ -25,8 +25,9 @@ def bound(world: str, start: str, robots: int | None, seed: int | None, fraction
     """Lower bound and cover-and-tour estimate of the exploration time (docs/bound.md).
 
     The lower bound holds for any strategy in this simulator (within the model's stated
-    discretisation); the estimate is a feasible plan of an omnidirectional robot that knows the
-    map, so it is optimistic, not a bound. Computed once per scenario and cached.
+    discretisation); the estimate is a feasible plan of omnidirectional robots that know the map
+    and sense only at their viewpoints: not a bound (real runs can beat it). Computed once per
+    scenario and cached.
     """
     from mrexplore.cli.run import build_scenario
     from mrexplore.experiments.bound import scenario_bound

@@ -26,8 +26,11 @@ planner's free cells (:func:`mrexplore.robot.planning.costmap` on the truth: cle
 a greedy partial set cover of ``k`` cells (the starts' views count for free), and a min-max open
 multi-robot tour over the viewpoints (:mod:`mrexplore.sim.tour`) with 8-connected path lengths
 through the planner's free cells. Its time is the longest route / ``v_max``. Being feasible, it is
-at least the model's optimum, which is at least the lower bound; it is not a bound on the
-simulator's robots (which see a 180 degree fan, turn and accelerate): an *optimistic estimate*.
+at least the model's optimum, which is at least the lower bound: the model's best time lies between
+the two. It is neither a bound nor optimistic for the simulator's robots: they see a 180 degree
+fan, turn and accelerate (slower), but they also sense all along their paths, where the plan
+senses only at its viewpoints, and its greedy cover is not the smallest. Real runs beat it on some
+maps (``docs/bound.md``).
 """
 
 from __future__ import annotations
