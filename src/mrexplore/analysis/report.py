@@ -36,6 +36,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from mrexplore.analysis.axes import check_by, draw_by
+from mrexplore.analysis.bound import bound_markdown, bound_rows
 from mrexplore.analysis.markdown import markdown
 from mrexplore.analysis.plots import draw_all
 from mrexplore.analysis.records import (
@@ -90,6 +91,9 @@ def overlaps_lines(records: Sequence[dict]) -> list[str]:
     return [thesis_overlaps_line(r) for r in _measured(records)]
 
 
+BOUNDS_DIR = "bounds"  # the batch's cache of exploration bounds (mrexplore.experiments.bound)
+
+
 @dataclass(frozen=True)
 class ReportFiles:
     """Where a report went, and the counts a CLI prints.
@@ -121,7 +125,8 @@ class ReportFiles:
 
 def write_report(batch_dir: str | Path, out_dir: str | Path | None = None,
                  baseline: str | None = None, *, figures: bool = True,
-                 by: Sequence[str] | None = None, metrics: Sequence[str] = ()) -> ReportFiles:
+                 by: Sequence[str] | None = None, metrics: Sequence[str] = (),
+                 bound: bool = False) -> ReportFiles:
     """Write report.md, table1/table2/summary.csv, stats.txt, overlaps.txt and figures.
 
     A batch with parameter axes has them as columns of every table, which compare strategies
@@ -137,6 +142,8 @@ def write_report(batch_dir: str | Path, out_dir: str | Path | None = None,
             parameter axis of the batch.
         metrics: the metric columns of those figures (default
             :data:`~mrexplore.analysis.axes.DEFAULT_METRICS`).
+        bound: compute the exploration bounds missing from ``<batch_dir>/bounds`` (else the
+            ``x bound`` table shows only those cached there).
 
     Raises:
         InputError: not a batch folder, no finished runs, an unknown baseline, ``by`` or metric.
@@ -156,6 +163,8 @@ def write_report(batch_dir: str | Path, out_dir: str | Path | None = None,
     table1 = compare(records, baseline, axes=axes)
     table2 = incomplete_runs(records, batch.left_out, axes)
     stats_rows = summary(records, axes=axes)
+    bounds = bound_rows(records, batch_dir, batch_dir / BOUNDS_DIR, compute=bound)
+    write_table_csv(bounds, out_dir / "bound.csv")
     write_table_csv(table1, out_dir / "table1.csv")
     write_table_csv(table2, out_dir / "table2.csv")
     write_table_csv(stats_rows, out_dir / "summary.csv")
@@ -168,8 +177,8 @@ def write_report(batch_dir: str | Path, out_dir: str | Path | None = None,
         by_tables, by_figures = draw_by(records, out_dir, by, axes, metrics)
         drawn += by_figures
     report = out_dir / "report.md"
-    atomic_write_text(report, markdown(batch, baseline, table1, table2, stats_rows, drawn,
-                                        out_dir, by_tables))
+    text = markdown(batch, baseline, table1, table2, stats_rows, drawn, out_dir, by_tables)
+    atomic_write_text(report, text + "\n".join(["", *bound_markdown(bounds), ""]))
     incomplete = sum(r.get("complete") is not True for r in records)
     return ReportFiles(out_dir, report, len(records) + len(batch.left_out), incomplete,
                        baseline, tuple(drawn), batch.left_out, batch.damaged)

@@ -23,13 +23,15 @@ SHOWN_LEFT_OUT = 5  # a half-run batch can miss hundreds of runs: the report lis
 @click.option("--metric", "metrics", multiple=True,
               help="A results.csv metric column of the --by figures [default: completeness and "
               "the Table 1 metrics]; repeatable.")
+@click.option("--bound", "bound", is_flag=True, help="Compute the exploration bound of each "
+              "world, start and team not yet cached in BATCH_DIR/bounds (tens of seconds each, once).")
 def report(batch_dir: Path, baseline: str | None, out: Path | None, by: tuple[str, ...] = (),
-           metrics: tuple[str, ...] = ()) -> None:
-    """Tables (thesis Table 1 and 2, statistics), stats.txt/overlaps.txt and figures of a batch."""
+           metrics: tuple[str, ...] = (), bound: bool = False) -> None:
+    """Tables (thesis Table 1 and 2, statistics, x bound), stats.txt/overlaps.txt and figures of a batch."""
     from mrexplore.analysis.report import write_report
 
     try:
-        files = write_report(batch_dir, out, baseline, by=by or None, metrics=metrics)
+        files = write_report(batch_dir, out, baseline, by=by or None, metrics=metrics, bound=bound)
     except InputError as exc:
         raise fail(str(exc)) from None
     click.echo(f"{files.runs} runs ({files.incomplete} incomplete, {files.corrupt} corrupt, "
