@@ -21,7 +21,7 @@ import gymnasium  # noqa: E402
 from gymnasium.utils.env_checker import check_env  # noqa: E402
 from pettingzoo.test import parallel_api_test  # noqa: E402
 
-from mrexplore.config import Scenario, SimConfig  # noqa: E402
+from mrexplore.config import Scenario, SimConfig, TimingConfig  # noqa: E402
 from mrexplore.env import GYM_ID, EnvConfig, ExplorationEnv, register_envs  # noqa: E402
 from mrexplore.env.features import frontier_targets, nearest  # noqa: E402
 from mrexplore.grid import Point  # noqa: E402
@@ -33,7 +33,9 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def short(max_time: float = 8.0, **sim) -> Scenario:
-    return Scenario(world="warehouse", sim=SimConfig(max_time=max_time, **sim))
+    # exact timing: in 8 s every robot must have moved, which a late start-up phase can prevent
+    return Scenario(world="warehouse", sim=SimConfig(max_time=max_time, **sim),
+                    timing=TimingConfig(vary=False))
 
 
 def first_valid(observations, k: int = 1) -> dict:
