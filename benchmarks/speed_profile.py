@@ -26,6 +26,7 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+from machine_info import machine
 
 from mrexplore.experiments import ExperimentPlan, run_batch
 from mrexplore.io.records import read_trace
@@ -53,7 +54,7 @@ def profile(t: np.ndarray, d: np.ndarray) -> dict[str, float] | None:
     moving = after >= MOVING
     minutes = max((grid[-1] - grid[first]) / 60.0, 1e-9)
     return {
-        "first_move_s": float(grid[first] - t[0]),
+        "first_move_s": float(grid[first]),  # on the simulation's clock, as the start-ups are fitted
         "to_025_s": float(fast[0]) if fast.size else float("nan"),
         "cruise": float(np.percentile(after, 90)),
         "stopped": float(np.mean(~moving)),
@@ -64,7 +65,7 @@ def profile(t: np.ndarray, d: np.ndarray) -> dict[str, float] | None:
 
 def log_profiles(folder: Path, world: str) -> list[dict[str, float]]:
     out = []
-    for path in sorted(folder.glob(f"{world}_near_run_*.txt")):
+    for path in sorted(p for p in folder.glob(f"{world}_near_*.txt") if "MERGE" not in p.name):
         rows = [[float(c) for c in line.split()[:8]]
                 for line in path.read_text().splitlines()[1:] if len(line.split()) >= 8]
         table = np.array(rows)
@@ -101,17 +102,24 @@ def main() -> None:
     parser.add_argument("--seeds", default="1-3", help="first-last [1-3]")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--strategies", default="cfe,rrt,nearest")
+    parser.add_argument("--batch", type=Path, default=None,
+                        help="read the runs of this batch folder (made with the same seeds and "
+                             "strategies, e.g. of examples/thesis.yaml) instead of running them")
     args = parser.parse_args()
     first, last = (int(v) for v in args.seeds.split("-"))
     strategies = tuple(args.strategies.split(","))
     plan = ExperimentPlan(worlds=WORLDS, starts=("near",), strategies=strategies, robots=(3,),
                           runs=last - first + 1, seed=first)
+    print(machine())
     with tempfile.TemporaryDirectory() as tmp:
-        run_batch(plan, Path(tmp) / "b", workers=args.workers)
+        batch = args.batch
+        if batch is None:
+            batch = Path(tmp) / "b"
+            run_batch(plan, batch, workers=args.workers)
         print(f"{'world':10} {'strategy':8} {'source':6} " + " ".join(f"{f:>14}" for f in FIELDS))
         for world in WORLDS:
             for strategy in strategies:
-                sources = [("ours", our_profiles(Path(tmp) / "b", plan, world, strategy))]
+                sources = [("ours", our_profiles(batch, plan, world, strategy))]
                 logs = args.logs / strategy
                 if logs.is_dir():
                     sources.append(("logs", log_profiles(logs, world)))
