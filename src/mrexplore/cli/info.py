@@ -61,12 +61,14 @@ def strategies(name: str | None) -> None:
         params = strategy_params(name)
     except InputError as exc:
         raise fail(str(exc)) from None
-    summary = table("parameter", "default", "meaning",
-                   title=escape(f"{name}: {get_spec(name).summary}"))
+    spec = get_spec(name)
+    summary = table("parameter", "default", "meaning", title=escape(f"{name}: {spec.summary}"))
     for key, value, text in describe(params):
         shown = json.dumps(value) if not isinstance(value, str) else value
         summary.add_row(key, escape(shown), escape(text))
     print_table(summary)
+    if spec.source:
+        click.echo(f"source: {spec.source}")
 
 
 

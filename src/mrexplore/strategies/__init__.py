@@ -62,6 +62,11 @@ REGISTRY: dict[str, StrategySpec | str] = {
     "cfe": "mrexplore.strategies.cfe.strategy:SPEC",
     "cfe-thesis": "mrexplore.strategies.cfe.strategy:THESIS_SPEC",
     "rrt": "mrexplore.strategies.rrt.strategy:SPEC",
+    "greedy": "mrexplore.strategies.greedy:SPEC",
+    "burgard": "mrexplore.strategies.burgard:SPEC",
+    "minpos": "mrexplore.strategies.minpos:SPEC",
+    "hungarian": "mrexplore.strategies.hungarian:SPEC",
+    "mmpf": "mrexplore.strategies.mmpf:SPEC",
 }
 
 

@@ -156,6 +156,7 @@ class StrategySpec:
         preset: parameter values that this name sets over the dataclass defaults
             (``cfe-thesis`` is ``cfe`` with the thesis' Appendix F values).
         hooks: names of the optional hooks (:data:`HOOKS`) its strategies offer.
+        source: the paper and the code it follows (``mrexplore strategies NAME`` shows it).
     """
 
     name: str
@@ -164,6 +165,7 @@ class StrategySpec:
     factory: Callable[[Any], Strategy]
     preset: tuple[tuple[str, Any], ...] = ()
     hooks: tuple[str, ...] = ()
+    source: str = ""
 
     def __post_init__(self) -> None:
         unknown = sorted(set(self.hooks) - set(HOOKS))

@@ -1,0 +1,207 @@
+"""Pieces the baseline strategies share: path costs from a robot, per-cluster distances, a
+4-connected wavefront, and a timed goal blacklist.
+
+The path costs are those of :mod:`mrexplore.strategies.nearest` (known free cells with a clearance to
+mapped walls, the robot's own footprint passable), computed with the project's Dijkstra
+(:func:`mrexplore.robot.planning.distance_field`). The 4-connected breadth-first wavefront and the
+4-connected labelling are what nav2d and Explore-Bench use (uniform steps to the four neighbours);
+they are compiled with numba.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from mrexplore.grid import OCCUPIED, UNKNOWN, GridSpec, Point, Pose
+from mrexplore.robot.planning import clearance, distance_field
+from mrexplore.strategies.base import GoalStatus, Observation
+
+# a path cost that stands for "no path" in assignment matrices (scipy wants finite entries)
+NO_PATH = 1e12
+
+
+def passable_cost(merged: np.ndarray, resolution: float, clearance_m: float) -> np.ndarray:
+    """float64 step costs: 1 on known free cells at least ``clearance_m`` [m] from a mapped wall,
+    ``inf`` on unknown, walls and cells too close to walls (as ``nearest`` plans)."""
+    cost = np.ones(merged.shape)
+    cost[(merged == UNKNOWN) | (merged == OCCUPIED)] = np.inf
+    cost[clearance(merged, resolution) < clearance_m] = np.inf
+    return cost
+
+
+def own_disc(spec: GridSpec, pose: Pose, reach: float) -> tuple[np.ndarray, np.ndarray]:
+    """Cells ``(rows, cols)`` whose centres lie within ``reach`` [m] of ``pose``."""
+    r_lo, c_lo = spec.cell_of(pose.x - reach, pose.y - reach)
+    r_hi, c_hi = spec.cell_of(pose.x + reach, pose.y + reach)
+    r_lo, c_lo = max(r_lo, 0), max(c_lo, 0)
+    r_hi, c_hi = min(r_hi, spec.rows - 1), min(c_hi, spec.cols - 1)
+    rows, cols = np.mgrid[r_lo:r_hi + 1, c_lo:c_hi + 1]
+    xs, ys = spec.point_of(rows, cols)
+    inside = np.hypot(xs - pose.x, ys - pose.y) <= reach
+    return rows[inside], cols[inside]
+
+
+def robot_distances(obs: Observation, i: int, cost: np.ndarray, robot_radius: float,
+                    clearance_m: float) -> np.ndarray:
+    """Path costs [cells] from robot ``i`` to every cell (``inf``: unreachable).
+
+    The cells under the robot (its radius plus the clearance) are passable: teammates' lasers map
+    a robot as an obstacle, and costmap_2d clears the footprint the same way (as ``nearest``).
+    """
+    pose, spec = obs.poses[i], obs.spec
+    start = spec.cell_of(pose.x, pose.y)
+    disc = own_disc(spec, pose, robot_radius + clearance_m + spec.resolution)
+    if not np.all(np.isfinite(cost[disc])):
+        cost = cost.copy()
+        cost[disc] = 1.0
+    dist, _ = distance_field(cost, start)
+    return dist
+
+
+def cluster_nearest(dist: np.ndarray, labels: np.ndarray, n: int
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """For each label 1..n: the least path cost to one of its cells and that cell's flat index.
+
+    Returns:
+        ``(cost, cell)``: float64 (n,) (``inf`` for unreachable clusters) and int64 (n,) (-1 then).
+    """
+    best = np.full(n, np.inf)
+    cell = np.full(n, -1, dtype=np.int64)
+    flat = np.flatnonzero((labels > 0) & np.isfinite(dist))
+    if flat.size == 0:
+        return best, cell
+    labs, d = labels.ravel()[flat] - 1, dist.ravel()[flat]
+    order = np.lexsort((flat, d, labs))  # per label: nearest first, then lowest index
+    first = order[np.r_[True, labs[order][1:] != labs[order][:-1]]]
+    best[labs[first]] = d[first]
+    cell[labs[first]] = flat[first]
+    return best, cell
+
+
+def drop_near(labels: np.ndarray, spec: GridSpec, pose: Pose, radius: float) -> np.ndarray:
+    """``labels`` with the cells within ``radius`` [m] of ``pose`` set to 0 (a copy): a frontier
+    within the goal tolerance would count as reached before it is seen."""
+    out = labels.copy()
+    out[own_disc(spec, pose, radius)] = 0
+    return out
+
+
+def point_of_flat(spec: GridSpec, flat: int) -> Point:
+    return Point(*spec.point_of(flat // spec.cols, flat % spec.cols))
+
+
+class TimedBlacklist:
+    """Per robot, goals that ABORTED, avoided for ``duration`` [s] within ``radius`` [m]."""
+
+    def __init__(self, n_robots: int, duration: float, radius: float):
+        self.duration, self.radius = duration, radius
+        self.entries: list[list[tuple[float, float, float]]] = [[] for _ in range(n_robots)]
+
+    def update(self, obs: Observation) -> None:
+        for i, status in enumerate(obs.statuses):
+            goal = obs.goals[i]
+            kept = [e for e in self.entries[i] if obs.time - e[2] < self.duration]
+            if status == GoalStatus.ABORTED and goal is not None and not any(
+                    (e[0], e[1]) == (goal.x, goal.y) for e in kept):
+                kept.append((goal.x, goal.y, obs.time))
+            self.entries[i] = kept
+
+    def mask_out(self, i: int, spec: GridSpec, labels: np.ndarray) -> np.ndarray:
+        """``labels`` with robot ``i``'s blacklisted squares set to 0 (a copy when any)."""
+        if not self.entries[i]:
+            return labels
+        out = labels.copy()
+        reach = int(math.ceil(self.radius / spec.resolution))
+        for x, y, _ in self.entries[i]:
+            r, c = spec.cell_of(x, y)
+            out[max(r - reach, 0):r + reach + 1, max(c - reach, 0):c + reach + 1] = 0
+        return out
+
+
+@numba.njit(cache=True)
+def _bfs4(passable: np.ndarray, sources: np.ndarray) -> np.ndarray:  # pragma: no cover - compiled
+    rows, cols = passable.shape
+    steps = np.full((rows, cols), -1, dtype=np.int32)
+    queue = np.empty(rows * cols, dtype=np.int64)
+    head = tail = 0
+    for k in range(sources.shape[0]):
+        flat = sources[k]
+        r, c = flat // cols, flat % cols
+        if steps[r, c] < 0:
+            steps[r, c] = 0
+            queue[tail] = flat
+            tail += 1
+    while head < tail:
+        flat = queue[head]
+        head += 1
+        r, c = flat // cols, flat % cols
+        # explore order of nav2d / Explore-Bench: left, right, down (row-1), up (row+1)
+        for dr, dc in ((0, -1), (0, 1), (-1, 0), (1, 0)):
+            nr, nc = r + dr, c + dc
+            if 0 <= nr < rows and 0 <= nc < cols and steps[nr, nc] < 0 and passable[nr, nc]:
+                steps[nr, nc] = steps[r, c] + 1
+                queue[tail] = nr * cols + nc
+                tail += 1
+    return steps
+
+
+def bfs4(passable: np.ndarray, sources) -> np.ndarray:
+    """int32 (rows, cols): 4-connected steps from the nearest source cell over ``passable``
+    cells (-1: not reached). Sources are flat indices; they are entered even when not passable.
+
+    Examples:
+        >>> bfs4(np.array([[1, 1, 0, 1]], dtype=bool), [0])
+        array([[ 0,  1, -1, -1]], dtype=int32)
+    """
+    return _bfs4(np.ascontiguousarray(passable, dtype=np.bool_),
+                 np.atleast_1d(np.asarray(sources, dtype=np.int64)))
+
+
+@numba.njit(cache=True)
+def _label_linked(mask: np.ndarray, offsets: np.ndarray) -> tuple[np.ndarray, int]:  # pragma: no cover
+    rows, cols = mask.shape
+    labels = np.zeros((rows, cols), dtype=np.int32)
+    queue = np.empty(rows * cols, dtype=np.int64)
+    n = 0
+    for r0 in range(rows):
+        for c0 in range(cols):
+            if not mask[r0, c0] or labels[r0, c0] != 0:
+                continue
+            n += 1
+            labels[r0, c0] = n
+            queue[0] = r0 * cols + c0
+            head, tail = 0, 1
+            while head < tail:
+                flat = queue[head]
+                head += 1
+                r, c = flat // cols, flat % cols
+                for k in range(offsets.shape[0]):
+                    nr, nc = r + offsets[k, 0], c + offsets[k, 1]
+                    if 0 <= nr < rows and 0 <= nc < cols and mask[nr, nc] and labels[nr, nc] == 0:
+                        labels[nr, nc] = n
+                        queue[tail] = nr * cols + nc
+                        tail += 1
+    return labels, n
+
+
+def linked_offsets(max_l1: int) -> np.ndarray:
+    """int64 (k, 2): every (row, col) offset with 0 < |dr| + |dc| <= ``max_l1``."""
+    return np.array([(dr, dc) for dr in range(-max_l1, max_l1 + 1) for dc in range(-max_l1, max_l1 + 1)
+                     if 0 < abs(dr) + abs(dc) <= max_l1], dtype=np.int64)
+
+
+def label_linked(mask: np.ndarray, max_l1: int = 1) -> tuple[np.ndarray, int]:
+    """Components of ``mask`` whose cells chain by steps of Manhattan length <= ``max_l1``
+    (1: 4-connected): int32 labels 1..n in raster order, and n.
+
+    Examples:
+        >>> label_linked(np.array([[1, 0, 1], [0, 1, 1]], dtype=bool))[0]
+        array([[1, 0, 2],
+               [0, 2, 2]], dtype=int32)
+        >>> label_linked(np.array([[1, 0, 1, 0, 0, 1]], dtype=bool), 2)[0]
+        array([[1, 0, 1, 0, 0, 2]], dtype=int32)
+    """
+    return _label_linked(np.ascontiguousarray(mask, dtype=np.bool_), linked_offsets(max_l1))
