@@ -187,7 +187,7 @@ class Greedy:
             ended = (not node.end_handled and node.prev_goal is not None
                      and obs.goals[i] == node.prev_goal
                      and status in (GoalStatus.SUCCEEDED, GoalStatus.ABORTED))
-            if ended:
+            if ended and node.prev_goal is not None:
                 node.end_handled = True
                 if status == GoalStatus.ABORTED:
                     node.blacklist.append(node.prev_goal)  # reachedGoal

@@ -153,7 +153,7 @@ class MinPos:
 
     def decide(self, obs: Observation) -> dict[int, Point | None]:
         assert self.team is not None
-        p, spec = self.params, obs.spec
+        spec = obs.spec
         self.blacklist.update(obs)
         free = free_cells(obs.merged, spec.resolution, self.team.robot_radius)
         steps = np.stack([self._wavefront(obs, i) for i in range(self.team.n_robots)])

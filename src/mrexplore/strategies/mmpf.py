@@ -32,7 +32,8 @@ cells. The original also drops targets where the global costmap is above 0 (infl
 observation carries no costmap, and the ``inflation_radius`` test already drops targets next to
 walls. The robots' footprints (radius plus a cell) count as free in the distance maps: teammates'
 lasers map a robot as an obstacle and a robot's own cell lies behind its 180 degree laser, so the
-descent would otherwise stop at once (costmap_2d clears the footprint likewise). Teammates' cells are rounded (the original's ``round``), the robot's own floored.
+descent would otherwise stop at once (costmap_2d clears the footprint likewise). Teammates' cells
+are rounded (the original's ``round``), the robot's own floored.
 """
 
 from __future__ import annotations
