@@ -165,12 +165,15 @@ def test_minpos_rank_beats_nearest(corridor):
 
 
 def test_minpos_frontier_cells_have_an_unknown_8_neighbour():
-    grid = np.array([[0, 0, 0], [0, 0, 0], [0, 0, -1]], dtype=np.int8)
-    grid = np.pad(grid, 1, constant_values=0)  # a free border so the grid edge does not count
+    grid = np.zeros((7, 7), dtype=np.int8)
+    grid[3, 3] = UNKNOWN
     cells = minpos.frontier_cells(grid, grid == FREE)
-    # the 8 cells around the unknown (3, 3), diagonals included
+    # the 8 cells around the unknown (3, 3), diagonals included; off the grid counts as unknown
+    # (GridMap::getData returns -1 there), so the outer ring is frontier too
     ring = {(r, c) for r in (2, 3, 4) for c in (2, 3, 4)} - {(3, 3)}
-    assert set(zip(*np.nonzero(cells), strict=True)) == ring
+    inner = cells[1:-1, 1:-1]
+    assert {(r + 1, c + 1) for r, c in zip(*np.nonzero(inner), strict=True)} == ring
+    assert cells[0].all() and cells[:, 0].all()
 
 
 # ---------------------------------------------------------------------------------------------
