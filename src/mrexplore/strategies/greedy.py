@@ -125,26 +125,26 @@ def search_frontiers(grid: np.ndarray, spec: GridSpec, robot: tuple[int, int],
     rx, ry = spec.point_of(*robot)
     xs, ys = spec.point_of(flat // spec.cols, flat % spec.cols)
     dist = np.hypot(xs - rx, ys - ry)
-    order = np.lexsort((flat, met_at, labs))
-    starts = np.r_[0, np.flatnonzero(labs[order][1:] != labs[order][:-1]) + 1, order.size]
+    order = np.lexsort((flat, met_at, labs))  # per frontier: its first cell met comes first
+    starts = np.r_[0, np.flatnonzero(labs[order][1:] != labs[order][:-1]) + 1]
+    first = order[starts]
+    size = np.diff(np.r_[starts, order.size])
     res = spec.resolution
-    found = []
-    for a, b in zip(starts[:-1], starts[1:], strict=True):
-        group = order[a:b]
-        first, others = group[0], group[1:]
-        if met_at[first] == big:
-            continue  # not met by the search: behind walls or in another free region
-        size = group.size
-        if size * res < params.min_frontier_size:
-            continue
-        if params.exact_centroid:
-            cx, cy = xs[group].mean(), ys[group].mean()
-        else:
-            cx, cy = xs[others].sum() / size, ys[others].sum() / size
-        min_distance = float(dist[others].min()) if others.size else float("inf")
-        cost = params.potential_scale * min_distance * res - params.gain_scale * size * res
-        found.append((cost, int(met_at[first]), Frontier(size, min_distance, Point(float(cx), float(cy)),
-                                                         cost, int(flat[first]))))
+    others_d = dist[order]
+    others_d[starts] = np.inf  # buildNewFrontier never measures its first cell
+    min_distance = np.minimum.reduceat(others_d, starts)
+    x_sorted, y_sorted = xs[order], ys[order]
+    if not params.exact_centroid:  # buildNewFrontier adds only the other cells to the sum
+        x_sorted[starts] = 0.0
+        y_sorted[starts] = 0.0
+    cx, cy = np.add.reduceat(x_sorted, starts) / size, np.add.reduceat(y_sorted, starts) / size
+    cost = params.potential_scale * min_distance * res - params.gain_scale * size * res
+    # not met by the search (behind walls, in another free region), or too short
+    keep = (met_at[first] != big) & (size * res >= params.min_frontier_size)
+    found = [(float(cost[k]), int(met_at[first[k]]),
+              Frontier(int(size[k]), float(min_distance[k]), Point(float(cx[k]), float(cy[k])),
+                       float(cost[k]), int(flat[first[k]])))
+             for k in np.flatnonzero(keep)]
     found.sort(key=lambda item: (item[0], item[1]))
     return [f for _, _, f in found]
 
