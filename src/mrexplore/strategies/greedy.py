@@ -40,7 +40,11 @@ of fewest 4-connected steps (ties: lowest cell index), which decides only which 
 Departures: the nearest free cell to start from (``nearestCell``, an 8-connected search over all
 cells) is the free cell of least Chebyshev distance (ties: lowest index), which is the ring that
 search reaches first. A goal off the merged map, which move_base would reject, is blacklisted at
-once. ``orientation_scale`` is read but unused, as in the original (goals carry no heading here).
+once. The robot's footprint (its radius plus a cell) counts as free for its own search:
+teammates' lasers map a robot as an obstacle, the merged map's cell-wise maximum keeps it, and a
+robot walled into a pocket of its own cells would find no frontier and stop its node for good
+(measured: maze, near start, one node stopped at 139 s). ``orientation_scale`` is read but
+unused, as in the original (goals carry no heading here).
 A goal that ends is handled at the next decision (``rate_hz``, 5 Hz) instead of at once.
 """
 
@@ -54,7 +58,7 @@ from mrexplore.grid import FREE, UNKNOWN, GridSpec, Point
 from mrexplore.imaging import label8
 from mrexplore.params import param
 from mrexplore.strategies.base import GoalStatus, Observation, StrategySpec, TeamInfo
-from mrexplore.strategies.baseline_common import bfs4
+from mrexplore.strategies.baseline_common import bfs4, own_disc
 
 # explore.cpp goalOnBlacklist: constexpr static size_t tolerace = 5 [cells]
 BLACKLIST_TOLERANCE_CELLS = 5
@@ -205,7 +209,12 @@ class Greedy:
     def _make_plan(self, obs: Observation, i: int, node: _Node):
         spec = obs.spec
         pose = obs.poses[i]
-        frontiers = search_frontiers(obs.merged, spec, spec.cell_of(pose.x, pose.y), self.params)
+        assert self.team is not None
+        # the robot's footprint counts as free: teammates' lasers map it as an obstacle, and
+        # the merged map's cell-wise maximum keeps that, walling the robot into a pocket
+        grid = obs.merged.copy()
+        grid[own_disc(spec, pose, self.team.robot_radius + spec.resolution)] = FREE
+        frontiers = search_frontiers(grid, spec, spec.cell_of(pose.x, pose.y), self.params)
         while True:
             frontier = next((f for f in frontiers if not self._on_blacklist(f.centroid, node, spec)),
                             None)

@@ -67,6 +67,11 @@ class MMPFParams:
                                           ge=0.0)
     cluster_link: int = param(2, "targets within this Manhattan distance chain into a cluster "
                               "(dis_ < 3) [cells]", ge=1)
+    river_refill: bool = param(True, "a stuck descent re-evaluates its own cell with the raised "
+                               "path penalty (the paper's river flow); false: the code's stale "
+                               "potential, which never leaves a local minimum")
+    free_only: bool = param(True, "the descent enters free cells only (false: any cell, as the "
+                            "code, where a step into a wall or unknown cell ends it)")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -153,7 +158,7 @@ def _potential(dist, gains, k_attract, path, n_path, river, others, radius_cells
 
 
 @numba.njit(cache=True)
-def _descend(dist, gains, k_attract, start, others, radius_cells, scale, centres):
+def _descend(dist, gains, k_attract, start, others, radius_cells, scale, centres, free, refill):
     # pragma: no cover - compiled
     k, rows, cols = dist.shape
     path = np.empty((MAX_ITERATIONS + 2, 2), dtype=np.int64)
@@ -169,7 +174,7 @@ def _descend(dist, gains, k_attract, start, others, radius_cells, scale, centres
         # mmpf_node.cpp's order: col+1, row-1, col-1, row+1; the first least one wins
         for dr, dc in ((0, 1), (-1, 0), (0, -1), (1, 0)):
             nr, nc = r + dr, c + dc
-            if not (0 <= nr < rows and 0 <= nc < cols):
+            if not (0 <= nr < rows and 0 <= nc < cols and free[nr, nc]):
                 continue
             pot = _potential(dist, gains, k_attract, path, n_path, river, others, radius_cells,
                              scale, nr, nc)
@@ -181,6 +186,9 @@ def _descend(dist, gains, k_attract, start, others, radius_cells, scale, centres
             current = best
         else:
             river += 1.0
+            if refill:  # the raised penalty counts on the cell the descent stands on, too
+                current = _potential(dist, gains, k_attract, path, n_path, river, others,
+                                     radius_cells, scale, r, c)
         r, c = path[n_path - 1, 0], path[n_path - 1, 1]
         for j in range(k):
             d = dist[j, r, c]
@@ -193,7 +201,8 @@ def _descend(dist, gains, k_attract, start, others, radius_cells, scale, centres
 
 
 def descend(dist: np.ndarray, gains: np.ndarray, centres: np.ndarray, start: tuple[int, int],
-            others: np.ndarray, params: MMPFParams, resolution: float) -> tuple[int, int]:
+            others: np.ndarray, params: MMPFParams, resolution: float,
+            free: np.ndarray | None = None) -> tuple[int, int]:
     """The goal cell of the potential-field descent from ``start`` (steps 3 and 4).
 
     Args:
@@ -204,12 +213,15 @@ def descend(dist: np.ndarray, gains: np.ndarray, centres: np.ndarray, start: tup
         others: int64 (m, 2) the teammates' cells.
         params: the strategy's parameters.
         resolution: [m] of the map.
+        free: bool (rows, cols) cells the descent may enter (None: all, as the original).
     """
     radius_cells = params.robot_interfere_radius / resolution
     scale = resolution / ORIGINAL_CELL  # one cell of this map in the original's 0.05 m units
     return _descend(dist, gains.astype(np.float64), params.k_attract,
                     np.asarray(start, dtype=np.int64), others.astype(np.int64).reshape(-1, 2),
-                    radius_cells, scale, centres.astype(np.int64))
+                    radius_cells, scale, centres.astype(np.int64),
+                    np.ones(dist.shape[1:], dtype=np.bool_) if free is None
+                    else np.ascontiguousarray(free, dtype=np.bool_), params.river_refill)
 
 
 class MMPF:
@@ -260,7 +272,7 @@ class MMPF:
             others = np.array([cells[j] for j in range(self.team.n_robots)
                                if j != i and obs.is_alive(j)], dtype=np.int64).reshape(-1, 2)
             r, c = descend(dist, clusters.gains, clusters.centres, start, others, p,
-                           spec.resolution)
+                           spec.resolution, grid == FREE if p.free_only else None)
             goals[i] = Point(*spec.point_of(int(r), int(c)))  # re-sent every loop
         return goals
 
