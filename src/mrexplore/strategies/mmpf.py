@@ -30,7 +30,9 @@ weight against the attraction (``gain / d``, a ratio of cell counts, the same at
 the original's. The clustering link (2 cells) and the stop rule (1 step) are counted in this map's
 cells. The original also drops targets where the global costmap is above 0 (inflated); the
 observation carries no costmap, and the ``inflation_radius`` test already drops targets next to
-walls. The robots' footprints (radius plus a cell) count as free in the distance maps: teammates'
+walls. Clusters whose centre lies within the goal tolerance of a robot are left out of that
+robot's descent (they would count as reached before being seen: the cells behind a robot's 180
+degree laser). The robots' footprints (radius plus a cell) count as free in the distance maps: teammates'
 lasers map a robot as an obstacle and a robot's own cell lies behind its 180 degree laser, so the
 descent would otherwise stop at once (costmap_2d clears the footprint likewise). Teammates' cells
 are rounded (the original's ``round``), the robot's own floored.
@@ -145,7 +147,7 @@ def _potential(dist, gains, k_attract, path, n_path, river, others, radius_cells
     attract = 0.0
     for j in range(gains.shape[0]):
         d = dist[j, r, c]
-        if d >= 1:
+        if d >= 1 and gains[j] != 0.0:
             attract -= k_attract * gains[j] / d
     for q in range(n_path):
         if path[q, 0] == r and path[q, 1] == c:
@@ -191,6 +193,8 @@ def _descend(dist, gains, k_attract, start, others, radius_cells, scale, centres
                                      radius_cells, scale, r, c)
         r, c = path[n_path - 1, 0], path[n_path - 1, 1]
         for j in range(k):
+            if gains[j] == 0.0:
+                continue  # a cluster left out for this robot
             d = dist[j, r, c]
             if d == 0 and (abs(r - centres[j, 0]) + abs(c - centres[j, 1])) > 0:
                 continue
@@ -271,7 +275,14 @@ class MMPF:
                 continue
             others = np.array([cells[j] for j in range(self.team.n_robots)
                                if j != i and obs.is_alive(j)], dtype=np.int64).reshape(-1, 2)
-            r, c = descend(dist, clusters.gains, clusters.centres, start, others, p,
+            # clusters within the goal tolerance would count as reached before being seen (the
+            # cells behind a robot's 180 degree laser): this robot leaves them out
+            cx, cy = spec.point_of(clusters.centres[:, 0], clusters.centres[:, 1])
+            near = np.hypot(cx - obs.poses[i].x, cy - obs.poses[i].y) <= self.team.goal_tolerance
+            gains = np.where(near, 0, clusters.gains)
+            if not gains.any():
+                continue
+            r, c = descend(dist, gains, clusters.centres, start, others, p,
                            spec.resolution, grid == FREE if p.free_only else None)
             goals[i] = Point(*spec.point_of(int(r), int(c)))  # re-sent every loop
         return goals
