@@ -172,6 +172,7 @@ class StrategySpec:
             ``obs.me`` alone. False: a central node decides for the team; under limited
             communication every robot runs its own copy of it on its own view and follows its
             own goal (``docs/conditions.md``).
+        source: the paper and the code it follows (``mrexplore strategies NAME`` shows it).
     """
 
     name: str
@@ -181,6 +182,7 @@ class StrategySpec:
     preset: tuple[tuple[str, Any], ...] = ()
     hooks: tuple[str, ...] = ()
     decentralised: bool = False
+    source: str = ""
 
     def __post_init__(self) -> None:
         unknown = sorted(set(self.hooks) - set(HOOKS))
