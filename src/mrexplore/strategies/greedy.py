@@ -254,4 +254,5 @@ SPEC = StrategySpec(
     "greedy", "explore_lite on every robot: largest-nearest frontier, blacklist, progress "
     "timeout, no coordination (hrnr/m-explore)", GreedyParams, Greedy,
     source="Hörner 2016; github:hrnr/m-explore explore/src/frontier_search.cpp, explore.cpp, "
-    "costmap_client.cpp (noetic-devel 712bdd4)")
+    "costmap_client.cpp (noetic-devel 712bdd4)",
+    decentralised=True)

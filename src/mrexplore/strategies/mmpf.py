@@ -297,4 +297,5 @@ SPEC = StrategySpec(
     "mmpf", "SMMR-Explore's multi-robot multi-target potential field (Explore-Bench mmpf_node)",
     MMPFParams, MMPF,
     source="Yu et al., SMMR-Explore, ICRA 2021; Xu et al., Explore-Bench, ICRA 2022; "
-    "github:efc-robot/Explore-Bench exploration_benchmark/src/mmpf_node.cpp (ce3b98a)")
+    "github:efc-robot/Explore-Bench exploration_benchmark/src/mmpf_node.cpp (ce3b98a)",
+    decentralised=True)
