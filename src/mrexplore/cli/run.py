@@ -79,13 +79,21 @@ def build_scenario(config: Path | None, options: dict, sets: list[str], params: 
 @click.option("--debug", type=PathType, help="write the strategy's insides here")
 @click.option("--plugin", type=PathType, multiple=True,
               help="a Python file that registers a strategy, repeatable")
+@click.option("--animate", type=PathType, help="draw the run into FILE.gif or FILE.mp4 (mp4: the viz extra)")
+@click.option("--view", is_flag=True, help="show the run in a window while it runs (needs a display)")
+@click.option("--fps", type=float, help="animation frames per second [10]")
+@click.option("--speedup", type=float, help="animation: simulated seconds per video second [10]")
+@click.option("--frame-scale", type=int, help="animation: pixels per map cell [2]")
+@click.option("--mcap", type=PathType, help="log the run as ROS 2 messages into FILE.mcap (Foxglove, RViz)")
 def run(world, start, robots, strategy, seed, stop_at, max_time, sets, config, params, out, replace,
-        json_, quiet, debug, plugin) -> None:
+        json_, quiet, debug, plugin, animate, view, fps, speedup, frame_scale, mcap) -> None:
     """Run one exploration and write its files (default: office, near, 3 robots, cfe).
 
     Exit codes: 0 when the run ended explored, stalled or time_limit; 3 when it ended in error
     (its folder is still written); 2 for bad input; 130 (143, 129) when interrupted.
+    --replace also replaces an existing --animate or --mcap file.
     """
+    from mrexplore.cli.record import Recording, RecordOptions, check_options
     from mrexplore.io.atomic import check_output_path, remove_stale_temps
     from mrexplore.io.runfolder import check_run_folder, metrics_json, run_folder_name, write_run
     from mrexplore.sim.loop import Simulation
@@ -99,9 +107,12 @@ def run(world, start, robots, strategy, seed, stop_at, max_time, sets, config, p
         check_run_folder(folder, replace=replace)  # before the run: its results are not lost
         if debug is not None:
             check_output_path(debug, "--debug", into=True)
+        recording_options = RecordOptions(animate, view, mcap, fps, speedup, frame_scale, replace)
+        check_options(recording_options)
         simulation = Simulation(scenario, debug_dir=debug)
     except InputError as exc:
         raise fail(str(exc)) from None
+    recording = Recording(simulation, recording_options) if recording_options.any else None
     removed = remove_stale_temps(folder.parent)
     if removed and not quiet:
         click.echo(f"removed {removed} leftover temporary folder(s) in {folder.parent}", err=True)
@@ -109,9 +120,15 @@ def run(world, start, robots, strategy, seed, stop_at, max_time, sets, config, p
         with signals_interrupt():
             result = simulation.run() if quiet or json_ else _run_with_progress(simulation, scenario)
             write_run(result, folder, replace=replace)
+            if recording is not None:
+                recording.finish()
     except InputError as exc:  # the folder changed while the run ran
+        if recording is not None:
+            recording.abort()
         raise fail(str(exc)) from None
     except KeyboardInterrupt as exc:
+        if recording is not None:
+            recording.abort()
         click.echo(f"interrupted; {folder} was not written", err=True)
         raise SystemExit(exit_code_of(exc)) from None
     if json_:

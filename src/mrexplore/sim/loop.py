@@ -14,8 +14,9 @@ cells.
 Extension points (``docs/extending.md``): the sensor (:mod:`mrexplore.sim.sensors`), the
 observation model (:mod:`mrexplore.sim.observe`), per-robot liveness (:meth:`Simulation.take_out`:
 a robot out of the run neither moves, senses, publishes nor receives goals, and the stop rule
-counts only live robots), the strategy's declared hooks, and the run's output writers
-(:mod:`mrexplore.io.runfolder`).
+counts only live robots), the strategy's declared hooks, the run's output writers
+(:mod:`mrexplore.io.runfolder`), and step observers (:attr:`Simulation.observers`: called after
+every step with the simulation and the time, to record it; they must not change it).
 """
 
 from __future__ import annotations
@@ -49,6 +50,8 @@ from mrexplore.strategies import Strategy, TeamInfo, get_spec, make_strategy
 from mrexplore.world import World, load_world, resolve_starts
 
 ProgressFn = Callable[[float, float], None]
+# called after every step with the simulation and the step's time [s]; reads, never writes
+StepObserver = Callable[["Simulation", float], None]
 
 
 @dataclass
@@ -146,6 +149,7 @@ class Simulation:
         self.stop_rule = StopRule(sim)
         self.truth_data = truth.data
         self.goals_in_walls = 0
+        self.observers: list[StepObserver] = []  # recorders (animation, MCAP log): read only
 
     # -- the team as the observation model sees it (TeamView) --------------------------------
     def published_maps(self) -> list[np.ndarray]:
@@ -332,9 +336,10 @@ class Simulation:
         if self.observe.due(t):
             self._observe(t)
         self._navigate(t)
-        if self.evaluate.due(t):
-            return self._evaluate(t, progress)
-        return None
+        reason = self._evaluate(t, progress) if self.evaluate.due(t) else None
+        for observer in self.observers:
+            observer(self, t)
+        return reason
 
     def _goal_tolerance(self) -> float:
         """What the active controller counts as reached: TrajectoryPlannerROS's
