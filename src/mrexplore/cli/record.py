@@ -10,7 +10,7 @@ from mrexplore.errors import InputError
 
 DEFAULT_FPS = 10.0  # [frames per video second]
 DEFAULT_SPEEDUP = 10.0  # [simulated s per video s]: a 100 s run plays in 10 s
-DEFAULT_FRAME_SCALE = 2  # [px per map cell]: the office world's 0.1 m cells give 600 x 400 px
+DEFAULT_FRAME_SCALE = 2  # [px per map cell]: office (250 x 180 cells) gives 360 x 536 px frames
 
 
 @dataclass(frozen=True)
