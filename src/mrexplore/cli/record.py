@@ -10,7 +10,7 @@ from mrexplore.errors import InputError
 
 DEFAULT_FPS = 10.0  # [frames per video second]
 DEFAULT_SPEEDUP = 10.0  # [simulated s per video s]: a 100 s run plays in 10 s
-DEFAULT_FRAME_SCALE = 2  # [px per map cell]: office (250 x 180 cells) gives 360 x 536 px frames
+DEFAULT_FRAME_SCALE = 2  # [px per map cell]: office (250 x 150 cells) gives 360 x 536 px frames
 
 
 @dataclass(frozen=True)
@@ -36,9 +36,6 @@ def check_options(options: RecordOptions) -> None:
     Raises:
         InputError: one line naming the option and the problem.
     """
-    from mrexplore.io.animation import check_video, display_problem
-    from mrexplore.io.outfile import check_output_file
-
     video = options.animate is not None or options.view
     for name, value in (("--fps", options.fps), ("--speedup", options.speedup),
                         ("--frame-scale", options.frame_scale)):
@@ -46,6 +43,11 @@ def check_options(options: RecordOptions) -> None:
             raise InputError(f"{name} sets the animation: give --animate FILE or --view with it")
         if value is not None and not value > 0:
             raise InputError(f"{name} must be > 0, got {value:g}")
+    if not options.any:
+        return  # nothing more to import or check for a plain run
+    from mrexplore.io.animation import check_video, display_problem
+    from mrexplore.io.outfile import check_output_file
+
     if options.animate is not None:
         check_video(options.animate)
         check_output_file(options.animate, "--animate", (".gif", ".mp4"), replace=options.replace)
