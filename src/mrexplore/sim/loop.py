@@ -14,8 +14,9 @@ cells.
 Extension points (``docs/extending.md``): the sensor (:mod:`mrexplore.sim.sensors`), the
 observation model (:mod:`mrexplore.sim.observe`), per-robot liveness (:meth:`Simulation.take_out`:
 a robot out of the run neither moves, senses, publishes nor receives goals, and the stop rule
-counts only live robots), the strategy's declared hooks, and the run's output writers
-(:mod:`mrexplore.io.runfolder`).
+counts only live robots), the strategy's declared hooks, the run's output writers
+(:mod:`mrexplore.io.runfolder`), and step observers (:attr:`Simulation.observers`: called after
+every step with the simulation and the time, to record it; they must not change it).
 """
 
 from __future__ import annotations
@@ -54,6 +55,8 @@ from mrexplore.strategies import Strategy, TeamInfo, get_spec, make_strategy
 from mrexplore.world import World, load_world, resolve_starts
 
 ProgressFn = Callable[[float, float], None]
+# called after every step with the simulation and the step's time [s]; reads, never writes
+StepObserver = Callable[["Simulation", float], None]
 
 
 @dataclass
@@ -209,6 +212,7 @@ class Simulation:
                                     [r.belief.anchor for r in self.robots])
         self.team_strategies: list[Strategy] = []  # with comms: one instance per robot
         self.team_rngs = [np.random.default_rng(s) for s in seeds[0].spawn(n)] if self.radio else []
+        self.observers: list[StepObserver] = []  # recorders (animation, MCAP log): read only
 
     # -- the team as the observation model sees it (TeamView) --------------------------------
     def published_maps(self) -> list[np.ndarray]:
@@ -491,9 +495,11 @@ class Simulation:
             self._observe(t)
         self._navigate(t)
         # the evaluator's own clock, and once more at the time limit so that no run overshoots it
-        if self.evaluate.due(t) or abs(t - self.scenario.sim.max_time) < self.dt / 2:
-            return self._evaluate(t, progress)
-        return None
+        due = self.evaluate.due(t) or abs(t - self.scenario.sim.max_time) < self.dt / 2
+        reason = self._evaluate(t, progress) if due else None
+        for observer in self.observers:
+            observer(self, t)
+        return reason
 
     def _goal_tolerance(self) -> float:
         """What the active controller counts as reached: TrajectoryPlannerROS's
