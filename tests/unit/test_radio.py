@@ -95,3 +95,22 @@ def test_conditions_are_off_by_default_and_set_by_one_key():
     with pytest.raises(ParameterError, match="comms.radius"):
         apply_settings(default, {"comms.radius": "-1"})
     assert math.isclose(Scenario().to_dict()["comms"]["radius"], 0.0)
+
+
+def test_a_decision_before_the_first_exchange_sees_the_robots_own_map():
+    # with the timing variation the strategy's first decision may come before the merge's first
+    # exchange: each robot then knows its own map and nothing of its teammates'
+    from mrexplore.config import CommsConfig, SimConfig, TimingConfig
+    from mrexplore.grid import UNKNOWN
+    from mrexplore.robot.merge import paste
+    from mrexplore.sim.loop import Simulation
+
+    scenario = Scenario(world="warehouse", strategy="nearest", comms=CommsConfig(radius=5.0),
+                        sim=SimConfig(max_time=1.0), timing=TimingConfig(vary=False))
+    sim = Simulation(scenario)
+    sim._publish(0.0)
+    assert sim.radio is not None and sim.radio.last_exchange is None
+    obs = sim.radio.observe(sim, 0.0, 1)
+    own = paste(sim.robots[1].belief.published, sim.robots[1].belief.published_spec, obs.spec)
+    assert np.array_equal(obs.merged, np.maximum(own, np.full_like(own, UNKNOWN)))
+    assert obs.heard[0] == -math.inf and obs.heard[2] == -math.inf

@@ -154,8 +154,14 @@ class RadioModel:
     def observe(self, view: TeamView, t: float, me: int) -> Observation:
         """What robot ``me`` knows at ``t`` [s]: its own state now, its teammates' as delivered."""
         mine = self.known[me]
-        if mine.merged_spec is None:
-            raise RuntimeError("RadioModel.observe before the first exchange")
+        if mine.merged_spec is None:  # a decision before the first exchange: its own map alone
+            own = list(mine.maps)
+            own[me] = view.published_maps()[me]
+            specs = list(mine.specs)
+            specs[me] = view.published_specs()[me]
+            merged, mine.merged_spec = merge_aligned(own, specs)
+            merged.flags.writeable = False
+            mine.merged = merged
         poses, goals, statuses = list(mine.poses), list(mine.goals), list(mine.statuses)
         maps, specs, heard = list(mine.maps), list(mine.specs), list(mine.heard)
         poses[me], goals[me], statuses[me] = view.poses()[me], view.goals()[me], view.statuses()[me]
