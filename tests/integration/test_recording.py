@@ -32,8 +32,10 @@ runner = CliRunner()
 
 
 def quick_scenario() -> Scenario:
+    # exact timing: the test counts map publications every 2 s from t = 0
     return check_scenario(apply_settings(Scenario(strategy="nearest"),
-                                         {"world": "warehouse", "sim.max_time": 30}))
+                                         {"world": "warehouse", "sim.max_time": 30,
+                                          "timing.vary": False}))
 
 
 def expected_frames(end: float, fps: float, speedup: float) -> int:
