@@ -358,3 +358,23 @@ def inflate_reference(obstacles: np.ndarray, resolution: float, inscribed: float
                 value = int(252 * math.exp(-scaling * (d * resolution - inscribed)))
             out[r, c] = max(out[r, c], value)
     return out
+
+
+def costmap_reference(grid: np.ndarray, resolution: float, radius: float, nav) -> np.ndarray:
+    """mrexplore.robot.planning.costmap as first written: clearance from a whole-grid distance
+    transform (scipy's), then the inflation and navfn formula cell by cell in numpy."""
+    import scipy.ndimage
+
+    occupied = grid == 100
+    if not occupied.any():
+        dist = np.full(grid.shape, np.inf, dtype=np.float32)
+    else:
+        centre = scipy.ndimage.distance_transform_edt(~occupied) * resolution
+        dist = np.maximum(centre - resolution / 2.0, 0.0).astype(np.float32)
+    inflated = 252.0 * np.exp(-nav.cost_scaling * np.maximum(dist - radius, 0.0))
+    inflated[dist > nav.inflation_radius] = 0.0
+    cost = nav.neutral_cost + 0.8 * inflated.astype(np.float64)
+    unknown = grid == UNKNOWN
+    cost[unknown] = np.maximum(cost[unknown], nav.unknown_cost)
+    cost[dist < radius] = np.inf
+    return cost

@@ -1,6 +1,6 @@
 # cython: language_level=3, boundscheck=False, wraparound=False, cdivision=True, initializedcheck=False
 # distutils: language = c++
-"""Compiled hot kernels: lidar ray casting, scan integration, grid Dijkstra.
+"""Compiled hot kernels: lidar ray casting, scan integration, grid Dijkstra, the global costmap.
 
 Compiled ahead of time (Cython) rather than just in time, so a short run does not pay a JIT
 start-up cost. Each kernel has a plain, slow reference twin in ``tests/reference.py`` that the tests
@@ -17,6 +17,7 @@ cimport numpy as cnp
 from libc.math cimport INFINITY, cos, fabs, floor, sin, sqrt
 from libcpp.pair cimport pair
 from libcpp.queue cimport priority_queue
+from libcpp.vector cimport vector
 
 cnp.import_array()
 
@@ -382,3 +383,87 @@ def label8(const unsigned char[:, ::1] mask):
                                     top += 1
                                     stack[top] = (rr + a) * cols + cc + b
     return labels_arr, n
+
+
+def navfn_costmap(const signed char[:, ::1] grid, const double[::1] known_by_d2,
+                  const double[::1] unknown_by_d2, int reach):
+    """The global costmap (:func:`mrexplore.robot.planning.costmap`) from tables by squared
+    distance: ``out[r, c]`` = ``known_by_d2[d2]`` (``unknown_by_d2`` for an unknown cell, -1),
+    where ``d2`` [cells^2] is the squared distance from the cell centre to the nearest occupied
+    (100) cell centre, exact up to ``reach * reach``; beyond it (or with no occupied cell) the
+    tables' last entry, index ``reach * reach + 1``.
+
+    Per row the distance to the nearest occupied cell of the row (capped past ``reach``), then per
+    cell the least ``dr^2 + h^2`` over the rows within ``reach``: a nearest cell within ``reach``
+    is always among them, and every candidate is a true distance.
+    """
+    cdef int ny = grid.shape[0], nx = grid.shape[1], r, c, dr, last, cap = reach + 1, lo, hi, q, q2
+    cdef int far = reach * reach + 1
+    cdef vector[int] hsq, best
+    cdef const signed char* g = &grid[0, 0]
+    out = np.empty((ny, nx), dtype=np.float64)
+    cdef double[:, ::1] o = out
+    cdef double* dst = &o[0, 0]
+    cdef const int* hp
+    cdef int* bp
+    with nogil:
+        hsq.resize(<size_t>nx * ny)
+        best.resize(nx)
+        for r in range(ny):  # 1. squared row distances, capped (cap^2 > reach^2)
+            last = -cap - nx
+            for c in range(nx):
+                if g[r * nx + c] == 100:
+                    last = c
+                q = c - last
+                hsq[r * nx + c] = q if q < cap else cap
+            last = 2 * nx + cap
+            for c in range(nx - 1, -1, -1):
+                if g[r * nx + c] == 100:
+                    last = c
+                q = last - c
+                if q < hsq[r * nx + c]:
+                    hsq[r * nx + c] = q
+            for c in range(nx):
+                q = hsq[r * nx + c]
+                hsq[r * nx + c] = q * q
+        bp = &best[0]
+        for r in range(ny):  # 2. least over the rows within reach, then the tables
+            for c in range(nx):
+                bp[c] = far
+            lo = r - reach if r >= reach else 0
+            hi = r + reach if r + reach < ny else ny - 1
+            for q in range(lo, hi + 1):
+                dr = (q - r) * (q - r)
+                hp = &hsq[q * nx]
+                for c in range(nx):  # a branch-free minimum: the compiler vectorises it
+                    q2 = dr + hp[c]
+                    bp[c] = q2 if q2 < bp[c] else bp[c]
+            for c in range(nx):
+                q = bp[c] if bp[c] < far else far
+                dst[r * nx + c] = unknown_by_d2[q] if g[r * nx + c] == -1 else known_by_d2[q]
+    return out
+
+
+def min_disc_ranges(double[::1] ranges, const double[::1] dx, const double[::1] dy, double sx,
+                    double sy, const double[:, ::1] discs):
+    """``ranges[i]`` = min(``ranges[i]``, the range [m] along beam i (unit direction ``(dx[i],
+    dy[i])``) from ``(sx, sy)`` to the nearest disc ``(x, y, radius)`` of ``discs`` (k, 3)), in
+    place: :func:`mrexplore.sim.raycast.cast_discs`'s arithmetic, operation for operation."""
+    cdef Py_ssize_t i, j, n = ranges.shape[0], k = discs.shape[0]
+    cdef double fx, fy, b, c, disc, t, root
+    with nogil:
+        for j in range(k):
+            fx = sx - discs[j, 0]
+            fy = sy - discs[j, 1]
+            c = fx * fx + fy * fy - discs[j, 2] * discs[j, 2]
+            if not c > 0.0:  # the origin inside the disc: not seen
+                continue
+            for i in range(n):
+                b = dx[i] * fx + dy[i] * fy
+                disc = b * b - c
+                if not disc >= 0.0:
+                    continue
+                root = sqrt(disc)
+                t = -b - root
+                if t >= 0.0 and t < ranges[i]:
+                    ranges[i] = t

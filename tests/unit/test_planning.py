@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from reference import dijkstra_reference
+from reference import costmap_reference, dijkstra_reference
 
 from mrexplore.config import NavConfig
 from mrexplore.grid import FREE, OCCUPIED, UNKNOWN
@@ -231,3 +231,30 @@ def test_unknown_costs_like_free_by_default():
     # with the old flat 253 the unknown cells away from the wall cost far more than free ones
     flat = costmap(unknown, 0.1, RADIUS, NavConfig(unknown_cost=253.0))
     assert flat[0, 11] == 253.0 > costmap(known, 0.1, RADIUS, NAV)[0, 11] == NAV.neutral_cost
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_costmap_equals_its_whole_grid_twin_bit_for_bit(seed):
+    # the compiled costmap reads costs from tables by squared distance and searches no farther
+    # than the inflation reaches: on random maps, resolutions, radii and inflation settings it
+    # must give exactly the formula's floats over a whole-grid distance transform
+    rng = np.random.default_rng(seed)
+    shape = (int(rng.integers(1, 70)), int(rng.integers(1, 70)))
+    share = rng.dirichlet([1.0, 1.0, 0.3])
+    grid = rng.choice(np.array([UNKNOWN, FREE, OCCUPIED], dtype=np.int8), size=shape, p=share)
+    resolution = float(rng.choice([0.05, 0.1, 0.2]))
+    radius = float(rng.uniform(0.05, 0.4))
+    nav = NavConfig(inflation_radius=float(rng.uniform(0.1, 1.2)),
+                    cost_scaling=float(rng.uniform(1.0, 20.0)),
+                    unknown_cost=float(rng.choice([NAV.neutral_cost, 253.0])))
+    np.testing.assert_array_equal(costmap(grid, resolution, radius, nav),
+                                  costmap_reference(grid, resolution, radius, nav))
+
+
+def test_costmap_equals_its_twin_on_the_seed_worlds():
+    from mrexplore.world import load_world
+
+    for name in ("blocks", "maze", "office", "warehouse"):
+        grid = load_world(name).truth.data
+        np.testing.assert_array_equal(costmap(grid, 0.1, RADIUS, NAV),
+                                      costmap_reference(grid, 0.1, RADIUS, NAV))

@@ -12,7 +12,14 @@ from hypothesis import strategies as st
 from reference import ray_hit_reference
 
 from mrexplore.grid import GridSpec
-from mrexplore.sim.raycast import RayCaster, beam_angles, cast_rays, clearance_cells
+from mrexplore.sim.raycast import (
+    RayCaster,
+    beam_angles,
+    cast_discs,
+    cast_rays,
+    clearance_cells,
+    min_disc_ranges,
+)
 
 TOL = 1e-9  # [m]
 
@@ -206,3 +213,22 @@ def test_beam_angles_span_the_field_of_view_evenly():
     np.testing.assert_allclose(np.diff(angles), math.pi / 719)
     np.testing.assert_array_equal(beam_angles(1, math.pi), [0.0])
     np.testing.assert_allclose(beam_angles(3, 2.0), [-1.0, 0.0, 1.0])
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_compiled_disc_ranges_equal_the_numpy_cast_bit_for_bit(seed):
+    # the lidar folds teammates' discs into its ranges with the compiled kernel: exactly the
+    # floats of cast_discs (including discs that hold the origin, grazing and missed beams)
+    rng = np.random.default_rng(seed)
+    sx, sy = rng.uniform(-3.0, 3.0, 2)
+    angles = np.sort(rng.uniform(-math.pi, math.pi, int(rng.integers(1, 800))))
+    k = int(rng.integers(0, 6))
+    discs = np.column_stack([rng.uniform(-4.0, 4.0, k), rng.uniform(-4.0, 4.0, k), rng.uniform(0.05, 1.0, k)])
+    if k and seed % 3 == 0:
+        discs[0, :2] = (sx, sy)  # a disc around the sensor is not seen
+    ranges = rng.uniform(0.1, 8.0, len(angles))
+    ranges[rng.random(len(angles)) < 0.2] = np.inf
+    expected = np.minimum(ranges, cast_discs(sx, sy, angles, discs))
+    got = ranges.copy()
+    min_disc_ranges(got, np.cos(angles), np.sin(angles), sx, sy, np.ascontiguousarray(discs))
+    np.testing.assert_array_equal(got, expected)

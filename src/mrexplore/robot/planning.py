@@ -21,7 +21,7 @@ import numpy as np
 
 from mrexplore import _kernels
 from mrexplore.config import NavConfig
-from mrexplore.grid import OCCUPIED, UNKNOWN
+from mrexplore.grid import OCCUPIED
 from mrexplore.imaging import distance_to
 
 # costmap_2d: INSCRIBED_INFLATED_OBSTACLE - 1; navfn: COST_FACTOR
@@ -50,15 +50,56 @@ def costmap(grid: np.ndarray, resolution: float, radius: float, nav: NavConfig) 
         radius: inscribed radius of the robot [m].
         nav: navigation parameters (inflation radius, cost scaling, neutral cost, and the least
             cost of an unknown cell).
+
+    A cell's cost depends only on its squared distance [cells^2] to the nearest occupied cell
+    and on whether it is unknown, and it is the same for every distance past the inflation
+    radius: the costs come from two tables by squared distance (:func:`cost_tables`, the
+    numpy formula as first written, over a whole-grid distance transform) and a compiled distance
+    search that looks no farther than the tables reach: the result is the formula's bit for bit
+    (``tests/reference.py`` keeps it as ``costmap_reference``).
     """
-    dist = clearance(grid, resolution)
+    known, unknown, reach = cost_tables(resolution, radius, nav)
+    return _kernels.navfn_costmap(np.ascontiguousarray(grid, dtype=np.int8), known, unknown, reach)
+
+
+def cost_tables(resolution: float, radius: float, nav: NavConfig) -> tuple[np.ndarray, np.ndarray, int]:
+    """The costs of a known and of an unknown cell by squared distance [cells^2] to the nearest
+    occupied cell, ``0 .. reach^2``, then one entry for every farther cell; and ``reach`` [cells].
+
+    ``reach`` is the least distance at which every cell is past both the inflation radius and
+    the robot radius (clearance only grows with distance), so farther cells all cost alike.
+    """
+    key = (resolution, radius, nav.inflation_radius, nav.cost_scaling, nav.neutral_cost,
+           nav.unknown_cost)
+    if key not in _TABLES:
+        margin = max(nav.inflation_radius, radius)
+        reach = int(np.ceil((margin + resolution / 2.0) / resolution)) + 1
+        d2 = np.arange(reach * reach + 1, dtype=np.float64)
+        centre = np.append(np.sqrt(d2), np.inf)
+        _TABLES[key] = (*_formula(centre * resolution, None, resolution, radius, nav), reach)
+    return _TABLES[key]
+
+
+_TABLES: dict[tuple, tuple[np.ndarray, np.ndarray, int]] = {}
+
+
+def _formula(centre: np.ndarray, unknown: np.ndarray | None, resolution: float, radius: float,
+             nav: NavConfig) -> tuple[np.ndarray, np.ndarray]:
+    """costmap_2d's inflation and navfn's step cost from the centre distances [m] to the nearest
+    occupied cell centre: the costs as known cells and with the unknown rule applied (to the
+    cells of ``unknown``; None: to every cell)."""
+    dist = np.maximum(centre - resolution / 2.0, 0.0).astype(np.float32)
     inflated = _INFLATED_MAX * np.exp(-nav.cost_scaling * np.maximum(dist - radius, 0.0))
     inflated[dist > nav.inflation_radius] = 0.0
     cost = nav.neutral_cost + _NAVFN_FACTOR * inflated.astype(np.float64)
-    unknown = grid == UNKNOWN
-    cost[unknown] = np.maximum(cost[unknown], nav.unknown_cost)
+    if unknown is None:
+        with_unknown = np.maximum(cost, nav.unknown_cost)
+    else:
+        with_unknown = cost
+        with_unknown[unknown] = np.maximum(cost[unknown], nav.unknown_cost)
     cost[dist < radius] = np.inf
-    return cost
+    with_unknown[dist < radius] = np.inf
+    return cost, with_unknown
 
 
 def dijkstra(cost: np.ndarray, start: tuple[int, int], goal: tuple[int, int] = (-1, -1),

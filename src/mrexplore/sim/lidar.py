@@ -11,7 +11,7 @@ import numpy as np
 
 from mrexplore.config import LidarConfig
 from mrexplore.grid import Pose
-from mrexplore.sim.raycast import RayCaster, beam_angles, cast_discs
+from mrexplore.sim.raycast import RayCaster, beam_angles, min_disc_ranges
 from mrexplore.sim.scan import Scan
 
 
@@ -40,7 +40,9 @@ class Lidar:
         angles = self.relative_angles + pose.yaw
         ranges = self.caster.cast(sx, sy, angles, c.range_max)
         if discs is not None and len(discs):
-            ranges = np.minimum(ranges, cast_discs(sx, sy, angles, discs))
+            # cast_discs' arithmetic, compiled and folded into the ranges in place
+            min_disc_ranges(ranges, np.cos(angles), np.sin(angles), sx, sy,
+                            np.ascontiguousarray(discs, dtype=np.float64))
         if c.noise_sigma > 0.0:
             ranges = ranges + rng.normal(0.0, c.noise_sigma, size=ranges.shape)
         ranges[(ranges < c.range_min) | (ranges > c.range_max)] = np.inf

@@ -93,6 +93,15 @@ def cast_discs(sx: float, sy: float, angles: np.ndarray, discs: np.ndarray) -> n
     return np.min(np.where(hit, t, np.inf), axis=1, initial=np.inf)
 
 
+def min_disc_ranges(ranges: np.ndarray, dx: np.ndarray, dy: np.ndarray, sx: float, sy: float,
+                    discs: np.ndarray) -> None:
+    """``ranges`` (float64 (n,), [m]) lowered in place to :func:`cast_discs`'s ranges for beams
+    of unit directions ``(dx, dy)`` (float64 (n,) each, ``np.cos`` / ``np.sin`` of the angles):
+    the same floats, compiled, without the (n, k) temporaries."""
+    _kernels.min_disc_ranges(ranges, np.ascontiguousarray(dx, dtype=np.float64),
+                             np.ascontiguousarray(dy, dtype=np.float64), sx, sy, discs)
+
+
 def beam_angles(n_beams: int, fov_rad: float) -> np.ndarray:
     """Beam angles [rad] relative to the heading: ``n_beams`` evenly over ``[-fov/2, +fov/2]``.
 
