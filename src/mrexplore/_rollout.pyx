@@ -657,6 +657,86 @@ def target_distance(const unsigned char[:, ::1] cost, const unsigned char[:, ::1
                     <double>(nx * ny) if n == OBSTACLE else <double>(nx * ny + 1))
 
 
+cdef int _UNSEEN = -1, _OBSTACLE = -2, _BORDER = -3, _BLOCKED = -4  # target_distances' codes
+
+
+cdef void _grid_bfs(int* work, int w, int* queue, const cnp.int64_t[:, ::1] seeds, int first,
+                    int last) noexcept nogil:
+    """4-connected breadth-first distances on a padded code grid of width ``w`` (see
+    :func:`target_distance`) from the seeds ``first .. last - 1``."""
+    cdef int head = 0, tail = 0, i, n, cxy, nb, j, here
+    cdef int offs[4]
+    offs[0] = -1
+    offs[1] = 1
+    offs[2] = -w
+    offs[3] = w
+    for i in range(first, last):
+        n = <int>((seeds[i, 0] + 1) * w + seeds[i, 1] + 1)
+        work[n] = 0
+        queue[tail] = n
+        tail += 1
+    while head < tail:
+        cxy = queue[head]
+        head += 1
+        here = work[cxy] + 1
+        for j in range(4):
+            nb = cxy + offs[j]
+            if work[nb] == _UNSEEN:
+                work[nb] = here
+                queue[tail] = nb
+                tail += 1
+            elif work[nb] == _BLOCKED:
+                work[nb] = _OBSTACLE
+
+
+cdef void _write_distances(const int* work, int w, int ny, int nx, double* out) noexcept nogil:
+    cdef int r, c, n
+    for r in range(ny):
+        for c in range(nx):
+            n = work[(r + 1) * w + c + 1]
+            out[r * nx + c] = <double>n if n >= 0 else (
+                <double>(nx * ny) if n == _OBSTACLE else <double>(nx * ny + 1))
+
+
+def target_distances(const unsigned char[:, ::1] cost, corners, const cnp.int64_t[:, ::1] seeds,
+                     double[:, ::1] path_out, double[:, ::1] goal_out):
+    """Both map grids of one planner call in one pass over the costmap: ``path_out`` =
+    :func:`target_distance` from ``seeds`` with the cells of :func:`polygon_cells` for
+    ``corners`` (k, 2) ``(mx, my)`` as ``within_robot`` (None: no cells), ``goal_out`` = the
+    same from the last seed alone with no cells spared (both all unreachable without seeds).
+
+    The same values as the two calls: the blocked cells are classified once, copied for the
+    goal search, and the footprint's cells opened for the path search.
+    """
+    cdef int ny = cost.shape[0], nx = cost.shape[1], k = seeds.shape[0], r, c, w = nx + 2, x, y
+    cdef vector[int] work, goal_work, queue, lo, hi
+    cdef unsigned char v
+    cdef const cnp.int64_t[:, ::1] cv
+    with nogil:
+        work.assign(w * (ny + 2), _BORDER)
+        queue.resize(nx * ny + k + 1)
+        for r in range(ny):
+            for c in range(nx):
+                v = cost[r, c]
+                work[(r + 1) * w + c + 1] = _BLOCKED if (
+                    v == LETHAL or v == LETHAL - 1 or v == NO_INFORMATION) else _UNSEEN
+        goal_work = work
+        if k > 0:
+            _grid_bfs(&goal_work[0], w, &queue[0], seeds, k - 1, k)
+        _write_distances(&goal_work[0], w, ny, nx, &goal_out[0, 0])
+    if corners is not None:
+        cv = corners
+        _polygon_columns(ny, nx, cv, &lo, &hi)
+        for x in range(nx):
+            for y in range(lo[x], hi[x] + 1):
+                if work[(y + 1) * w + x + 1] == _BLOCKED:
+                    work[(y + 1) * w + x + 1] = _UNSEEN
+    with nogil:
+        if k > 0:
+            _grid_bfs(&work[0], w, &queue[0], seeds, 0, k)
+        _write_distances(&work[0], w, ny, nx, &path_out[0, 0])
+
+
 def plan_seeds(const double[:, ::1] points, double resolution, double origin_x, double origin_y,
                int rows, int cols):
     """The map-grid seeds of a plan window: MapGrid::adjustPlanResolution's points (``points``
@@ -951,12 +1031,19 @@ cdef inline void clear_line(unsigned char* grid, int nx, int x0, int y0, int x1,
 
 def update_obstacles(unsigned char[:, ::1] obstacles, double origin_x, double origin_y,
                      double resolution, double sensor_x, double sensor_y,
-                     const double[:, ::1] points, double obstacle_range, double raytrace_range):
+                     const double[:, ::1] points, double obstacle_range, double raytrace_range,
+                     bint exact=False):
     """ObstacleLayer::updateBounds for one laser observation: clear along every ray (to the
     grid's edge, at most ``raytrace_range``), then mark end points nearer than
-    ``obstacle_range`` [m] to the sensor."""
+    ``obstacle_range`` [m] to the sensor.
+
+    A ray clears the cells of a line from the sensor's cell to its end cell, nothing else, and
+    clearing twice clears nothing more: a ray whose end cell is the previous ray's is skipped
+    (neighbouring beams often end in one cell), unless ``exact`` (every ray walked, as the
+    original), which gives the same grid.
+    """
     cdef Grid g
-    cdef int n = points.shape[0], i, x0, y0, x1, y1, mx, my
+    cdef int n = points.shape[0], i, x0, y0, x1, y1, mx, my, last_x = -1, last_y = -1
     cdef double end_x, end_y, wx, wy, a, b, t, sq_range = obstacle_range * obstacle_range
     cdef unsigned int cells_range = <unsigned int>max(0.0, ceil(raytrace_range / resolution))
     g.ny = obstacles.shape[0]
@@ -991,6 +1078,10 @@ def update_obstacles(unsigned char[:, ::1] obstacles, double origin_x, double or
                     wy = end_y - .001
                 if not world_to_map(&g, wx, wy, &x1, &y1):
                     continue
+                if x1 == last_x and y1 == last_y and not exact:
+                    continue
+                last_x = x1
+                last_y = y1
                 clear_line(&obstacles[0, 0], g.nx, x0, y0, x1, y1, cells_range)
         for i in range(n):
             wx = points[i, 0]

@@ -70,6 +70,27 @@ def test_target_distance_matches_reference(seed):
     np.testing.assert_array_equal(out, target_distance_reference(cost, within.astype(bool), seeds))
 
 
+@pytest.mark.parametrize("seed", range(12))
+def test_both_map_grids_in_one_call_match_the_reference(seed):
+    # the fast path's one call: path_dist sparing the footprint polygon's cells, goal_dist from
+    # the last seed; corners partly off the grid, None (no footprint) and no seeds at all
+    rng = np.random.default_rng(seed)
+    rows, cols = int(rng.integers(3, 40)), int(rng.integers(3, 40))
+    cost = rng.choice(np.array([0, 50, 253, 254, 255], dtype=np.uint8), size=(rows, cols),
+                      p=[0.55, 0.2, 0.1, 0.1, 0.05])
+    k = 0 if seed == 5 else int(rng.integers(1, 6))
+    seeds = np.stack([rng.integers(0, rows, k), rng.integers(0, cols, k)], axis=1).astype(np.int64)
+    corners = None if seed % 4 == 3 else np.ascontiguousarray(np.stack(
+        [rng.integers(-3, cols + 3, 6), rng.integers(-3, rows + 3, 6)], axis=1).astype(np.int64))
+    within = (np.zeros(cost.shape, dtype=bool) if corners is None
+              else _rollout.polygon_cells(rows, cols, corners))
+    path_out, goal_out = np.empty(cost.shape), np.empty(cost.shape)
+    _rollout.target_distances(cost, corners, seeds, path_out, goal_out)
+    np.testing.assert_array_equal(path_out, target_distance_reference(cost, within, seeds))
+    np.testing.assert_array_equal(goal_out,
+                                  target_distance_reference(cost, np.zeros_like(within), seeds[-1:]))
+
+
 @pytest.mark.parametrize("seed", range(4))
 def test_inflation_matches_reference(seed):
     rng = np.random.default_rng(seed)
@@ -397,3 +418,25 @@ def test_goal_within_tolerance_stops_and_reports_reached():
     cmd = strict.compute_velocity_commands(pose, 0.0, 0.0, costmap)
     assert cmd.ok and cmd.v == 0.0 and CFG.min_in_place_vel_theta <= cmd.w <= 1.0
     assert not strict.is_goal_reached()
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_obstacle_update_skipping_repeated_end_cells_equals_walking_every_ray(seed):
+    # dense beams end in the same cell; the fast path walks such a ray once. On random scans
+    # (some beams past the window, some past the ranges) the grid must equal the exact walk's
+    rng = np.random.default_rng(seed)
+    rows, cols = int(rng.integers(20, 160)), int(rng.integers(20, 160))
+    res = float(rng.choice([0.01, 0.1]))
+    start = (rng.random((rows, cols)) < 0.2).astype(np.uint8) * LETHAL
+    sx, sy = rng.uniform(0.2, 0.8) * cols * res, rng.uniform(0.2, 0.8) * rows * res
+    angles = np.sort(rng.uniform(-math.pi, math.pi, int(rng.integers(1, 1500))))
+    ranges = rng.uniform(0.0, 1.5, len(angles)) * max(rows, cols) * res
+    points = np.ascontiguousarray(np.stack([sx + ranges * np.cos(angles), sy + ranges * np.sin(angles)],
+                                           axis=1))
+    grids = []
+    for exact in (False, True):
+        grid = start.copy()
+        _rollout.update_obstacles(grid, 0.0, 0.0, res, sx, sy, points, 0.6 * cols * res, 0.8 * rows * res,
+                                  exact)
+        grids.append(grid)
+    np.testing.assert_array_equal(grids[0], grids[1])

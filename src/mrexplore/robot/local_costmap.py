@@ -152,7 +152,7 @@ class LocalCostmap:
         cfg = self.config
         _rollout.update_obstacles(self.obstacles, self.origin_x, self.origin_y, self.resolution,
                                   float(sensor[0]), float(sensor[1]), np.ascontiguousarray(pts),
-                                  cfg.obstacle_range, cfg.raytrace_range)
+                                  cfg.obstacle_range, cfg.raytrace_range, self.exact)
         if cfg.footprint_clearing_enabled:
             corners = self.footprint_corners(pose)
             if corners is not None:

@@ -203,6 +203,10 @@ class TrajectoryPlanner:
             path_seeds = _rollout.plan_seeds(np.ascontiguousarray(window, dtype=np.float64),
                                              costmap.resolution, costmap.origin_x, costmap.origin_y,
                                              costmap.rows, costmap.cols)
+        if not self.exact:  # both searches in one compiled call, the footprint as corners
+            _rollout.target_distances(costmap.cost, costmap.footprint_corners(pose), path_seeds,
+                                      self.path_dist, self.goal_dist)
+            return
         goal_seed = np.ascontiguousarray(path_seeds[-1:])
         if self._no_cells.shape != shape:
             self._no_cells = np.zeros(shape, dtype=np.uint8)
