@@ -154,12 +154,15 @@ def _place(grid, labels, key: str, table, robots: int, radius: float, rng) -> tu
     xs, ys = spec.point_of(*np.unravel_index(cells, spec.shape))
     least = 2 * radius + spec.resolution  # neighbours at least a cell apart, never touching
     spacing = max(NEAR_SPACING_M, least) if key == "near" else least
+    # each cell's distance to the nearest robot placed so far, kept as a running minimum (one
+    # pass per robot placed, not one per robot per placement: the minimum is exact either way)
+    gaps = np.min([np.hypot(xs - p.x, ys - p.y) for p in placed], axis=0)
+    to_first = np.hypot(xs - placed[0].x, ys - placed[0].y) if key != "far" else None
     while len(placed) < robots:
-        gaps = np.min([np.hypot(xs - p.x, ys - p.y) for p in placed], axis=0)
         if key == "far":  # farthest-point sampling
             score = np.where(gaps >= least, -gaps, np.inf)
         else:  # the cell nearest to robot 1 that keeps the spacing to everyone
-            score = np.where(gaps >= spacing, np.hypot(xs - placed[0].x, ys - placed[0].y), np.inf)
+            score = np.where(gaps >= spacing, to_first, np.inf)
         best = int(np.argmin(score))
         if np.isinf(score[best]) and spacing > least:
             spacing = least  # no room at the seed's spacing: pack tighter
@@ -170,6 +173,7 @@ def _place(grid, labels, key: str, table, robots: int, radius: float, rng) -> tu
             )
         else:
             placed.append(Pose(round(float(xs[best]), 6), round(float(ys[best]), 6), 0.0))
+            gaps = np.minimum(gaps, np.hypot(xs - placed[-1].x, ys - placed[-1].y))
     return tuple(placed)
 
 
