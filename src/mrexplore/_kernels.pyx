@@ -467,3 +467,15 @@ def min_disc_ranges(double[::1] ranges, const double[::1] dx, const double[::1] 
                 t = -b - root
                 if t >= 0.0 and t < ranges[i]:
                     ranges[i] = t
+
+
+def threshold_into(const float[:, :] logodds, signed char[:, :] out):
+    """``out`` = :func:`mrexplore.robot.mapping.threshold_map` of ``logodds`` (same shape, any
+    strides): -1 where ``nan`` (never observed), 100 where > 0, else 0, in one pass."""
+    cdef Py_ssize_t rows = logodds.shape[0], cols = logodds.shape[1], r, c
+    cdef float v
+    with nogil:
+        for r in range(rows):
+            for c in range(cols):
+                v = logodds[r, c]
+                out[r, c] = -1 if v != v else (100 if v > 0.0 else 0)

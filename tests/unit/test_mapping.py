@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 from reference import integrate_reference
 
+from mrexplore import _kernels
 from mrexplore.config import MappingConfig
 from mrexplore.grid import FREE, OCCUPIED, UNKNOWN, GridSpec
 from mrexplore.robot.mapping import RobotMap, integrate_scan, threshold_map
@@ -268,3 +269,23 @@ def test_robot_map_starts_unknown_and_publishes_read_only_snapshots():
     second = robot_map.publish()
     assert second is not first
     assert first[0, 5] == UNKNOWN and second[0, 5] == OCCUPIED
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_compiled_threshold_equals_the_numpy_rule_on_any_window(seed):
+    # publish thresholds only the cells its extent shares with the canvas, through a strided
+    # window: the same values as the whole-grid numpy rule, pasted
+    rng = np.random.default_rng(seed)
+    shape = (int(rng.integers(1, 50)), int(rng.integers(1, 50)))
+    logodds = rng.normal(0.0, 1.0, shape).astype(np.float32)
+    logodds[rng.random(logodds.shape) < 0.3] = np.nan
+    logodds[rng.random(logodds.shape) < 0.1] = 0.0
+    expected = np.where(logodds > 0.0, OCCUPIED, FREE).astype(np.int8)
+    expected[np.isnan(logodds)] = UNKNOWN
+    np.testing.assert_array_equal(threshold_map(logodds), expected)
+    r0, c0 = int(rng.integers(0, logodds.shape[0])), int(rng.integers(0, logodds.shape[1]))
+    window = np.full((shape[0] + 3, shape[1] + 5), 7, dtype=np.int8)
+    inner = window[2:2 + shape[0] - r0, 1:1 + shape[1] - c0]
+    _kernels.threshold_into(logodds[r0:, c0:], inner)
+    np.testing.assert_array_equal(inner, expected[r0:, c0:])
+    assert (window[:2] == 7).all() and (window[:, :1] == 7).all()

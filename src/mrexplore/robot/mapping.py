@@ -46,8 +46,8 @@ import numpy as np
 
 from mrexplore import _kernels
 from mrexplore.config import MappingConfig
-from mrexplore.grid import FREE, OCCUPIED, UNKNOWN, GridSpec
-from mrexplore.robot.merge import paste, union_spec
+from mrexplore.grid import UNKNOWN, GridSpec
+from mrexplore.robot.merge import overlap, union_spec
 
 
 def gmapping_readings(ranges: np.ndarray, config: MappingConfig,
@@ -102,8 +102,8 @@ def integrate_scan(logodds: np.ndarray, spec: GridSpec, sx: float, sy: float,
 
 def threshold_map(logodds: np.ndarray) -> np.ndarray:
     """The published int8 map: unknown where never observed (nan), occupied where log-odds > 0."""
-    out = np.where(logodds > 0.0, OCCUPIED, FREE).astype(np.int8)
-    out[np.isnan(logodds)] = UNKNOWN
+    out = np.empty(logodds.shape, dtype=np.int8)
+    _kernels.threshold_into(np.asarray(logodds, dtype=np.float32), out)
     return out
 
 
@@ -233,8 +233,13 @@ class RobotMap:
     def publish(self) -> np.ndarray:
         """Refresh and return the published map (a new read-only array each time) on the current
         extent (:attr:`published_spec`)."""
-        snapshot = threshold_map(self.logodds)
-        published = snapshot if self.extent == self.spec else paste(snapshot, self.spec, self.extent)
+        if self.extent == self.spec:
+            published = threshold_map(self.logodds)
+        else:  # only the cells the extent shares with the canvas: the rest is unknown
+            published = np.full(self.extent.shape, UNKNOWN, dtype=np.int8)
+            shared = overlap(self.spec, self.extent)
+            if shared is not None:
+                _kernels.threshold_into(self.logodds[shared[1]], published[shared[0]])
         published.flags.writeable = False
         self.published, self.published_spec = published, self.extent
         return published
