@@ -378,3 +378,36 @@ def costmap_reference(grid: np.ndarray, resolution: float, radius: float, nav) -
     cost[unknown] = np.maximum(cost[unknown], nav.unknown_cost)
     cost[dist < radius] = np.inf
     return cost
+
+
+def cluster_frontier_cells_reference(frontier: np.ndarray, cluster_rad: int) -> list[np.ndarray]:
+    """mrexplore.strategies.cfe.detect.cluster_frontier_cells as first written, in numpy and
+    Python lists: seeds column-major, each window's fresh cells pushed column-major, the top of
+    the stack popped after each expansion."""
+    rows, cols = frontier.shape
+    seed_cols, seed_rows = np.nonzero(frontier.T)
+    remaining = frontier.copy()
+    visited = np.zeros_like(frontier)
+    clusters: list[np.ndarray] = []
+    for seed in zip(seed_rows.tolist(), seed_cols.tolist(), strict=True):
+        if not remaining[seed]:
+            continue
+        remaining[seed] = False
+        members: list[tuple[int, int]] = []
+        stack = [seed]
+        while stack:
+            r, c = stack[-1]
+            r0, r1 = max(1, r - cluster_rad), min(rows - 2, r + cluster_rad)
+            c0, c1 = max(1, c - cluster_rad), min(cols - 2, c + cluster_rad)
+            if r1 > r0 and c1 > c0:
+                fresh = frontier[r0:r1, c0:c1] & ~visited[r0:r1, c0:c1]
+                new_cols, new_rows = np.nonzero(fresh.T)
+                found = list(zip((new_rows + r0).tolist(), (new_cols + c0).tolist(), strict=True))
+                visited[r0:r1, c0:c1] = True
+                if found:
+                    remaining[new_rows + r0, new_cols + c0] = False
+                    members.extend(found)
+                    stack.extend(found)
+            stack.pop()
+        clusters.append(np.array(members, dtype=np.int64).reshape(-1, 2))
+    return clusters

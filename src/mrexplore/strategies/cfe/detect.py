@@ -34,6 +34,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from mrexplore import _kernels
 from mrexplore.grid import UNKNOWN, GridSpec
 
 
@@ -155,33 +156,9 @@ def cluster_frontier_cells(frontier: np.ndarray, cluster_rad: int) -> list[np.nd
     Returns:
         Every cluster (also the small ones) as an int64 (n, 2) array of ``(row, col)``.
     """
-    rows, cols = frontier.shape
-    seed_cols, seed_rows = np.nonzero(frontier.T)
-    remaining = frontier.copy()
-    visited = np.zeros_like(frontier)
-    clusters: list[np.ndarray] = []
-    for seed in zip(seed_rows.tolist(), seed_cols.tolist(), strict=True):
-        if not remaining[seed]:
-            continue
-        remaining[seed] = False
-        members: list[tuple[int, int]] = []
-        stack = [seed]
-        while stack:
-            r, c = stack[-1]
-            r0, r1 = max(1, r - cluster_rad), min(rows - 2, r + cluster_rad)
-            c0, c1 = max(1, c - cluster_rad), min(cols - 2, c + cluster_rad)
-            if r1 > r0 and c1 > c0:
-                fresh = frontier[r0:r1, c0:c1] & ~visited[r0:r1, c0:c1]
-                new_cols, new_rows = np.nonzero(fresh.T)
-                found = list(zip((new_rows + r0).tolist(), (new_cols + c0).tolist(), strict=True))
-                visited[r0:r1, c0:c1] = True
-                if found:
-                    remaining[new_rows + r0, new_cols + c0] = False
-                    members.extend(found)
-                    stack.extend(found)
-            stack.pop()
-        clusters.append(np.array(members, dtype=np.int64).reshape(-1, 2))
-    return clusters
+    # compiled (the same seeds, windows and stack order); the plain loop is tests/reference.py's
+    cells, starts = _kernels.cluster_cells(np.ascontiguousarray(frontier, dtype=np.uint8), int(cluster_rad))
+    return [cells[starts[i]:starts[i + 1]] for i in range(len(starts) - 1)]
 
 
 def push_to_unknown(
@@ -267,10 +244,10 @@ def detect(
         cluster_size: a cluster needs more than this many cells.
         unknown_cell_thres: unknown-neighbour count above which the centroid push stops.
     """
-    gx, gy = sobel(grid)
+    # sobel() and unknown_neighbours() in one compiled pass (the same integers)
+    gx, gy, unknown_count = _kernels.sobel_unknown(np.ascontiguousarray(grid, dtype=np.int8))
     magnitude = (np.abs(gx) + np.abs(gy)).astype(np.float64)
     angle = np.arctan2(gy, gx).astype(np.float64)
-    unknown_count = unknown_neighbours(grid)
     frontier = frontier_cells(grid, magnitude, frontier_thres, upper_thres)
     clusters = cluster_frontier_cells(frontier, cluster_rad)
     centroids = centroids_of(
