@@ -157,7 +157,7 @@ def _place(grid, labels, key: str, table, robots: int, radius: float, rng) -> tu
     # each cell's distance to the nearest robot placed so far, kept as a running minimum (one
     # pass per robot placed, not one per robot per placement: the minimum is exact either way)
     gaps = np.min([np.hypot(xs - p.x, ys - p.y) for p in placed], axis=0)
-    to_first = np.hypot(xs - placed[0].x, ys - placed[0].y) if key != "far" else None
+    to_first = np.hypot(xs - placed[0].x, ys - placed[0].y)  # "near" ranks by it
     while len(placed) < robots:
         if key == "far":  # farthest-point sampling
             score = np.where(gaps >= least, -gaps, np.inf)
