@@ -258,3 +258,16 @@ def test_costmap_equals_its_twin_on_the_seed_worlds():
         grid = load_world(name).truth.data
         np.testing.assert_array_equal(costmap(grid, 0.1, RADIUS, NAV),
                                       costmap_reference(grid, 0.1, RADIUS, NAV))
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_too_close_equals_the_whole_grid_clearance_comparison(seed):
+    from mrexplore.robot.planning import too_close
+
+    rng = np.random.default_rng(seed)
+    shape = (int(rng.integers(1, 70)), int(rng.integers(1, 70)))
+    grid = rng.choice(np.array([UNKNOWN, FREE, OCCUPIED], dtype=np.int8), size=shape,
+                      p=rng.dirichlet([1.0, 1.0, 0.2 if seed % 4 else 0.0]))
+    resolution = float(rng.choice([0.05, 0.1, 0.2]))
+    limit = float(rng.choice([0.0, 0.05, 0.2, rng.uniform(0.0, 1.0)]))
+    np.testing.assert_array_equal(too_close(grid, resolution, limit), clearance(grid, resolution) < limit)

@@ -41,6 +41,19 @@ def clearance(grid: np.ndarray, resolution: float) -> np.ndarray:
     return np.maximum(centre - resolution / 2.0, 0.0).astype(np.float32)
 
 
+def too_close(grid: np.ndarray, resolution: float, min_clearance: float) -> np.ndarray:
+    """bool (rows, cols): ``clearance(grid, resolution) < min_clearance`` [m], without a
+    whole-grid distance transform: the comparison depends only on the squared distance to the
+    nearest occupied cell, so it is read from a table by squared distance over a search no
+    farther than ``min_clearance`` reaches (the same floats and comparison as :func:`clearance`).
+    """
+    reach = int(np.ceil((max(min_clearance, 0.0) + resolution / 2.0) / resolution)) + 1
+    d2 = np.arange(reach * reach + 1, dtype=np.float64)
+    centre = np.append(np.sqrt(d2), np.inf) * resolution
+    near = (np.maximum(centre - resolution / 2.0, 0.0).astype(np.float32) < min_clearance).astype(np.float64)
+    return _kernels.navfn_costmap(np.ascontiguousarray(grid, dtype=np.int8), near, near, reach) > 0.0
+
+
 def costmap(grid: np.ndarray, resolution: float, radius: float, nav: NavConfig) -> np.ndarray:
     """Step cost of entering each cell (float64, ``inf`` = lethal) for a robot of ``radius``.
 

@@ -17,7 +17,7 @@ import numpy as np
 from mrexplore.grid import OCCUPIED, UNKNOWN, Point
 from mrexplore.params import param
 from mrexplore.robot.frontiers import frontier_clusters
-from mrexplore.robot.planning import clearance, distance_field
+from mrexplore.robot.planning import distance_field, too_close
 from mrexplore.strategies.base import GoalStatus, Observation, StrategySpec, TeamInfo
 
 
@@ -99,7 +99,7 @@ class Nearest:
         res = self.team.resolution
         cost = np.ones(merged.shape)
         cost[(merged == UNKNOWN) | (merged == OCCUPIED)] = np.inf
-        cost[clearance(merged, res) < self.params.clearance] = np.inf
+        cost[too_close(merged, res, self.params.clearance)] = np.inf  # clearance() < it, windowed
         return cost
 
     def _nearest_clusters(self, obs: Observation, i: int, cost: np.ndarray, labels: np.ndarray,
