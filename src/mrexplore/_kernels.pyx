@@ -586,3 +586,92 @@ def cluster_cells(const unsigned char[:, ::1] frontier, int rad):
     for i in range(starts.size()):
         so[i] = starts[i]
     return cells, starts_arr
+
+
+def nearest_in_labels(const double[:, ::1] cost, Py_ssize_t start_r, Py_ssize_t start_c,
+                      const int[:, ::1] labels, int max_labels):
+    """:func:`dijkstra` from the start, stopped once ``max_labels`` labels are settled, then for
+    each label the reached cell (finite cost, settled or not) of least cost, ties to the lower
+    flat index: what ``nearest`` reads from the whole-grid result, from the cells the search
+    touched only.
+
+    Returns:
+        ``(cost, label, flat)``: float64, int64, int64 (k,), one entry per reached label, by label.
+    """
+    cdef Py_ssize_t rows = cost.shape[0], cols = cost.shape[1], i, m
+    cdef int top = int(np.max(labels)) if labels.size else 0
+    cdef vector[double] dist
+    cdef vector[unsigned char] done, seen
+    cdef vector[Py_ssize_t] touched, best
+    cdef int dr[8]
+    cdef int dc[8]
+    cdef double step[8]
+    cdef int k, lab, n_seen = 0, n_out = 0
+    cdef Py_ssize_t r, c, nr, nc, flat, nflat
+    cdef double d, nd, w
+    cdef priority_queue[Entry] queue
+    dr[:] = [-1, -1, -1, 0, 0, 1, 1, 1]
+    dc[:] = [-1, 0, 1, -1, 1, -1, 0, 1]
+    step[:] = [sqrt(2.0), 1.0, sqrt(2.0), 1.0, 1.0, sqrt(2.0), 1.0, sqrt(2.0)]
+    with nogil:
+        dist.assign(rows * cols, INFINITY)
+        done.assign(rows * cols, 0)
+        seen.assign(top + 1, 0)
+        flat = start_r * cols + start_c
+        dist[flat] = 0.0
+        touched.push_back(flat)
+        queue.push(Entry(-0.0, flat))
+        while not queue.empty():  # dijkstra's loop, recording each cell first reached
+            d = -queue.top().first
+            flat = queue.top().second
+            queue.pop()
+            if done[flat]:
+                continue
+            done[flat] = 1
+            r = flat // cols
+            c = flat - r * cols
+            if max_labels > 0:
+                lab = labels[r, c]
+                if lab > 0 and not seen[lab]:
+                    seen[lab] = 1
+                    n_seen += 1
+                    if n_seen >= max_labels:
+                        break
+            for k in range(8):
+                nr = r + dr[k]
+                nc = c + dc[k]
+                nflat = nr * cols + nc
+                if nr < 0 or nr >= rows or nc < 0 or nc >= cols or done[nflat]:
+                    continue
+                w = cost[nr, nc]
+                if not (w < INFINITY):
+                    continue
+                nd = d + w * step[k]
+                if nd < dist[nflat]:
+                    if dist[nflat] == INFINITY:
+                        touched.push_back(nflat)
+                    dist[nflat] = nd
+                    queue.push(Entry(-nd, nflat))
+        best.assign(top + 1, -1)
+        for i in range(<Py_ssize_t>touched.size()):
+            flat = touched[i]
+            lab = labels[flat // cols, flat % cols]
+            if lab <= 0:
+                continue
+            m = best[lab]
+            if m < 0:
+                n_out += 1
+                best[lab] = flat
+            elif dist[flat] < dist[m] or (dist[flat] == dist[m] and flat < m):
+                best[lab] = flat
+    out_d = np.empty(n_out, dtype=np.float64)
+    out_l = np.empty(n_out, dtype=np.int64)
+    out_f = np.empty(n_out, dtype=np.int64)
+    k = 0
+    for lab in range(1, top + 1):
+        if best[lab] >= 0:
+            out_d[k] = dist[best[lab]]
+            out_l[k] = lab
+            out_f[k] = best[lab]
+            k += 1
+    return out_d, out_l, out_f

@@ -271,3 +271,28 @@ def test_too_close_equals_the_whole_grid_clearance_comparison(seed):
     resolution = float(rng.choice([0.05, 0.1, 0.2]))
     limit = float(rng.choice([0.0, 0.05, 0.2, rng.uniform(0.0, 1.0)]))
     np.testing.assert_array_equal(too_close(grid, resolution, limit), clearance(grid, resolution) < limit)
+
+
+@pytest.mark.parametrize("seed", range(24))
+def test_nearest_in_labels_equals_the_whole_grid_search_and_sort(seed):
+    # nearest's per-label nearest reached cell, compiled, against the search cut short at
+    # max_labels and the whole-grid lexsort it replaced (ties in cost included)
+    from mrexplore import _kernels
+
+    rng = np.random.default_rng(seed)
+    shape = (int(rng.integers(1, 50)), int(rng.integers(1, 50)))
+    cost = rng.integers(1, 3, shape).astype(np.float64) if seed % 2 else rng.uniform(1.0, 4.0, shape)
+    cost[rng.random(shape) < 0.25] = np.inf
+    labels = np.where(rng.random(shape) < 0.15, rng.integers(1, 8, shape), 0).astype(np.int32)
+    start = random_start(seed, shape)
+    limit = int(rng.integers(1, 5))
+    dist, _ = distance_field(cost, start, labels, max_labels=limit)
+    reached = (labels > 0) & np.isfinite(dist)
+    flat = np.flatnonzero(reached)
+    labs, d = labels.ravel()[flat], dist.ravel()[flat]
+    order = np.lexsort((flat, d, labs))
+    first = order[np.r_[True, labs[order][1:] != labs[order][:-1]]] if flat.size else order
+    got = _kernels.nearest_in_labels(cost, *start, labels, limit)
+    np.testing.assert_array_equal(got[0], d[first])
+    np.testing.assert_array_equal(got[1], labs[first])
+    np.testing.assert_array_equal(got[2], flat[first])

@@ -14,10 +14,11 @@ import math
 
 import numpy as np
 
+from mrexplore import _kernels
 from mrexplore.grid import OCCUPIED, UNKNOWN, Point
 from mrexplore.params import param
 from mrexplore.robot.frontiers import frontier_clusters
-from mrexplore.robot.planning import distance_field, too_close
+from mrexplore.robot.planning import too_close
 from mrexplore.strategies.base import GoalStatus, Observation, StrategySpec, TeamInfo
 
 
@@ -120,17 +121,14 @@ class Nearest:
         usable[~np.isfinite(cost)] = 0
         self._apply_blacklist(obs, i, usable)
         self._drop_near(obs, i, usable)
-        dist, _ = distance_field(cost, start, usable, max_labels=self.team.n_robots)
-        reached = (usable > 0) & np.isfinite(dist)
-        if not reached.any():
-            return []
-        flat = np.flatnonzero(reached)
-        labs, d = usable.ravel()[flat], dist.ravel()[flat]
-        order = np.lexsort((flat, d, labs))  # per label: nearest first, then lowest index
-        first = order[np.r_[True, labs[order][1:] != labs[order][:-1]]]
+        # distance_field cut short at n_robots labels, and per label the reached cell of least
+        # cost (ties: lowest index), read from the cells the search touched (compiled)
+        d, labs, flat = _kernels.nearest_in_labels(np.ascontiguousarray(cost, dtype=np.float64), start[0],
+                                                   start[1], np.ascontiguousarray(usable, dtype=np.int32),
+                                                   self.team.n_robots)
         cols = obs.spec.cols
         return [(float(d[k]), int(labs[k]), (int(flat[k] // cols), int(flat[k] % cols)))
-                for k in first]
+                for k in range(len(d))]
 
     def _own_disc(self, obs: Observation, i: int) -> tuple[np.ndarray, np.ndarray]:
         """Cells within the robot's radius plus the path clearance and a cell of its pose."""
