@@ -1,6 +1,6 @@
 # cython: language_level=3, boundscheck=False, wraparound=False, cdivision=True, initializedcheck=False
 # distutils: language = c++
-"""Compiled hot kernels: lidar ray casting, scan integration, grid Dijkstra.
+"""Compiled hot kernels: lidar ray casting, scan integration, grid Dijkstra, the global costmap.
 
 Compiled ahead of time (Cython) rather than just in time, so a short run does not pay a JIT
 start-up cost. Each kernel has a plain, slow reference twin in ``tests/reference.py`` that the tests
@@ -17,6 +17,7 @@ cimport numpy as cnp
 from libc.math cimport INFINITY, cos, fabs, floor, sin, sqrt
 from libcpp.pair cimport pair
 from libcpp.queue cimport priority_queue
+from libcpp.vector cimport vector
 
 cnp.import_array()
 
@@ -382,3 +383,295 @@ def label8(const unsigned char[:, ::1] mask):
                                     top += 1
                                     stack[top] = (rr + a) * cols + cc + b
     return labels_arr, n
+
+
+def navfn_costmap(const signed char[:, ::1] grid, const double[::1] known_by_d2,
+                  const double[::1] unknown_by_d2, int reach):
+    """The global costmap (:func:`mrexplore.robot.planning.costmap`) from tables by squared
+    distance: ``out[r, c]`` = ``known_by_d2[d2]`` (``unknown_by_d2`` for an unknown cell, -1),
+    where ``d2`` [cells^2] is the squared distance from the cell centre to the nearest occupied
+    (100) cell centre, exact up to ``reach * reach``; beyond it (or with no occupied cell) the
+    tables' last entry, index ``reach * reach + 1``.
+
+    Per row the distance to the nearest occupied cell of the row (capped past ``reach``), then per
+    cell the least ``dr^2 + h^2`` over the rows within ``reach``: a nearest cell within ``reach``
+    is always among them, and every candidate is a true distance.
+    """
+    cdef int ny = grid.shape[0], nx = grid.shape[1], r, c, dr, last, cap = reach + 1, lo, hi, q, q2
+    cdef int far = reach * reach + 1
+    cdef vector[int] hsq, best
+    cdef const signed char* g = &grid[0, 0]
+    out = np.empty((ny, nx), dtype=np.float64)
+    cdef double[:, ::1] o = out
+    cdef double* dst = &o[0, 0]
+    cdef const int* hp
+    cdef int* bp
+    with nogil:
+        hsq.resize(<size_t>nx * ny)
+        best.resize(nx)
+        for r in range(ny):  # 1. squared row distances, capped (cap^2 > reach^2)
+            last = -cap - nx
+            for c in range(nx):
+                if g[r * nx + c] == 100:
+                    last = c
+                q = c - last
+                hsq[r * nx + c] = q if q < cap else cap
+            last = 2 * nx + cap
+            for c in range(nx - 1, -1, -1):
+                if g[r * nx + c] == 100:
+                    last = c
+                q = last - c
+                if q < hsq[r * nx + c]:
+                    hsq[r * nx + c] = q
+            for c in range(nx):
+                q = hsq[r * nx + c]
+                hsq[r * nx + c] = q * q
+        bp = &best[0]
+        for r in range(ny):  # 2. least over the rows within reach, then the tables
+            for c in range(nx):
+                bp[c] = far
+            lo = r - reach if r >= reach else 0
+            hi = r + reach if r + reach < ny else ny - 1
+            for q in range(lo, hi + 1):
+                dr = (q - r) * (q - r)
+                hp = &hsq[q * nx]
+                for c in range(nx):  # a branch-free minimum: the compiler vectorises it
+                    q2 = dr + hp[c]
+                    bp[c] = q2 if q2 < bp[c] else bp[c]
+            for c in range(nx):
+                q = bp[c] if bp[c] < far else far
+                dst[r * nx + c] = unknown_by_d2[q] if g[r * nx + c] == -1 else known_by_d2[q]
+    return out
+
+
+def min_disc_ranges(double[::1] ranges, const double[::1] dx, const double[::1] dy, double sx,
+                    double sy, const double[:, ::1] discs):
+    """``ranges[i]`` = min(``ranges[i]``, the range [m] along beam i (unit direction ``(dx[i],
+    dy[i])``) from ``(sx, sy)`` to the nearest disc ``(x, y, radius)`` of ``discs`` (k, 3)), in
+    place: :func:`mrexplore.sim.raycast.cast_discs`'s arithmetic, operation for operation."""
+    cdef Py_ssize_t i, j, n = ranges.shape[0], k = discs.shape[0]
+    cdef double fx, fy, b, c, disc, t, root
+    with nogil:
+        for j in range(k):
+            fx = sx - discs[j, 0]
+            fy = sy - discs[j, 1]
+            c = fx * fx + fy * fy - discs[j, 2] * discs[j, 2]
+            if not c > 0.0:  # the origin inside the disc: not seen
+                continue
+            for i in range(n):
+                b = dx[i] * fx + dy[i] * fy
+                disc = b * b - c
+                if not disc >= 0.0:
+                    continue
+                root = sqrt(disc)
+                t = -b - root
+                if t >= 0.0 and t < ranges[i]:
+                    ranges[i] = t
+
+
+def threshold_into(const float[:, :] logodds, signed char[:, :] out):
+    """``out`` = :func:`mrexplore.robot.mapping.threshold_map` of ``logodds`` (same shape, any
+    strides): -1 where ``nan`` (never observed), 100 where > 0, else 0, in one pass."""
+    cdef Py_ssize_t rows = logodds.shape[0], cols = logodds.shape[1], r, c
+    cdef float v
+    with nogil:
+        for r in range(rows):
+            for c in range(cols):
+                v = logodds[r, c]
+                out[r, c] = -1 if v != v else (100 if v > 0.0 else 0)
+
+
+def sobel_unknown(const signed char[:, ::1] grid):
+    """CFE's detector passes over an occupancy grid in one go: Sobel gradients of ``|value|``
+    with a ring of unknown (``|-1| = 1``) around the grid, and how many of each cell's 8
+    neighbours are unknown (cells off the grid count as unknown).
+
+    Returns:
+        ``(gx, gy, unknown_count)``: int32 (rows, cols) each; gx = east minus west column, gy =
+        north minus south row (:func:`mrexplore.strategies.cfe.detect.sobel`'s arithmetic).
+    """
+    cdef Py_ssize_t rows = grid.shape[0], cols = grid.shape[1], r, c, w = cols + 2
+    gx_arr = np.empty((rows, cols), dtype=np.int32)
+    gy_arr = np.empty((rows, cols), dtype=np.int32)
+    count_arr = np.empty((rows, cols), dtype=np.int32)
+    cdef int[:, ::1] gx = gx_arr
+    cdef int[:, ::1] gy = gy_arr
+    cdef int[:, ::1] count = count_arr
+    cdef vector[int] p  # |value| on a padded copy, ring = 1
+    cdef vector[unsigned char] u  # unknown on a padded copy, ring = unknown
+    cdef int v
+    cdef const int* s
+    cdef const int* m
+    cdef const int* n
+    cdef const unsigned char* us
+    cdef const unsigned char* um
+    cdef const unsigned char* un
+    with nogil:
+        p.assign(w * (rows + 2), 1)
+        u.assign(w * (rows + 2), 1)
+        for r in range(rows):
+            for c in range(cols):
+                v = grid[r, c]
+                p[(r + 1) * w + c + 1] = v if v >= 0 else -v
+                u[(r + 1) * w + c + 1] = v == -1
+        for r in range(rows):
+            s = &p[r * w + 1]  # south row, column c at s[c]
+            m = &p[(r + 1) * w + 1]
+            n = &p[(r + 2) * w + 1]
+            us = &u[r * w + 1]
+            um = &u[(r + 1) * w + 1]
+            un = &u[(r + 2) * w + 1]
+            for c in range(cols):
+                gx[r, c] = (s[c + 1] + 2 * m[c + 1] + n[c + 1]) - (s[c - 1] + 2 * m[c - 1] + n[c - 1])
+                gy[r, c] = (n[c - 1] + 2 * n[c] + n[c + 1]) - (s[c - 1] + 2 * s[c] + s[c + 1])
+                count[r, c] = (us[c - 1] + us[c] + us[c + 1] + um[c - 1] + um[c + 1]
+                               + un[c - 1] + un[c] + un[c + 1])
+    return gx_arr, gy_arr, count_arr
+
+
+def cluster_cells(const unsigned char[:, ::1] frontier, int rad):
+    """:func:`mrexplore.strategies.cfe.detect.cluster_frontier_cells`, compiled: the same seeds
+    (column-major), windows, visiting and stack order (the top popped after each expansion).
+
+    Returns:
+        ``(cells, starts)``: int64 (n, 2) ``(row, col)`` of every cluster in turn, and int64
+        (k + 1,) where cluster i is ``cells[starts[i]:starts[i + 1]]``.
+    """
+    cdef int rows = frontier.shape[0], cols = frontier.shape[1], r, c, rr, cc, r0, r1, c0, c1, sr, sc
+    cdef vector[unsigned char] remaining, visited
+    cdef vector[int] stack, members
+    cdef vector[cnp.int64_t] starts
+    cdef size_t first_new, i
+    with nogil:
+        remaining.resize(rows * cols)
+        visited.assign(rows * cols, 0)
+        for r in range(rows):
+            for c in range(cols):
+                remaining[r * cols + c] = frontier[r, c]
+        starts.push_back(0)
+        for sc in range(cols):
+            for sr in range(rows):
+                if not remaining[sr * cols + sc]:
+                    continue
+                remaining[sr * cols + sc] = 0
+                stack.clear()
+                stack.push_back(sr * cols + sc)
+                while stack.size():
+                    r = stack.back() // cols
+                    c = stack.back() - r * cols
+                    r0 = r - rad if r - rad > 1 else 1
+                    r1 = r + rad if r + rad < rows - 2 else rows - 2
+                    c0 = c - rad if c - rad > 1 else 1
+                    c1 = c + rad if c + rad < cols - 2 else cols - 2
+                    if r1 > r0 and c1 > c0:
+                        first_new = stack.size()
+                        for cc in range(c0, c1):
+                            for rr in range(r0, r1):
+                                if frontier[rr, cc] and not visited[rr * cols + cc]:
+                                    stack.push_back(rr * cols + cc)
+                                    members.push_back(rr * cols + cc)
+                                    remaining[rr * cols + cc] = 0
+                        for rr in range(r0, r1):
+                            for cc in range(c0, c1):
+                                visited[rr * cols + cc] = 1
+                    stack.pop_back()
+                starts.push_back(members.size())
+    cells = np.empty((members.size(), 2), dtype=np.int64)
+    starts_arr = np.empty(starts.size(), dtype=np.int64)
+    cdef cnp.int64_t[:, ::1] out = cells
+    cdef cnp.int64_t[::1] so = starts_arr
+    for i in range(members.size()):
+        out[i, 0] = members[i] // cols
+        out[i, 1] = members[i] % cols
+    for i in range(starts.size()):
+        so[i] = starts[i]
+    return cells, starts_arr
+
+
+def nearest_in_labels(const double[:, ::1] cost, Py_ssize_t start_r, Py_ssize_t start_c,
+                      const int[:, ::1] labels, int max_labels):
+    """:func:`dijkstra` from the start, stopped once ``max_labels`` labels are settled, then for
+    each label the reached cell (finite cost, settled or not) of least cost, ties to the lower
+    flat index: what ``nearest`` reads from the whole-grid result, from the cells the search
+    touched only.
+
+    Returns:
+        ``(cost, label, flat)``: float64, int64, int64 (k,), one entry per reached label, by label.
+    """
+    cdef Py_ssize_t rows = cost.shape[0], cols = cost.shape[1], i, m
+    cdef int top = int(np.max(labels)) if labels.size else 0
+    cdef vector[double] dist
+    cdef vector[unsigned char] done, seen
+    cdef vector[Py_ssize_t] touched, best
+    cdef int dr[8]
+    cdef int dc[8]
+    cdef double step[8]
+    cdef int k, lab, n_seen = 0, n_out = 0
+    cdef Py_ssize_t r, c, nr, nc, flat, nflat
+    cdef double d, nd, w
+    cdef priority_queue[Entry] queue
+    dr[:] = [-1, -1, -1, 0, 0, 1, 1, 1]
+    dc[:] = [-1, 0, 1, -1, 1, -1, 0, 1]
+    step[:] = [sqrt(2.0), 1.0, sqrt(2.0), 1.0, 1.0, sqrt(2.0), 1.0, sqrt(2.0)]
+    with nogil:
+        dist.assign(rows * cols, INFINITY)
+        done.assign(rows * cols, 0)
+        seen.assign(top + 1, 0)
+        flat = start_r * cols + start_c
+        dist[flat] = 0.0
+        touched.push_back(flat)
+        queue.push(Entry(-0.0, flat))
+        while not queue.empty():  # dijkstra's loop, recording each cell first reached
+            d = -queue.top().first
+            flat = queue.top().second
+            queue.pop()
+            if done[flat]:
+                continue
+            done[flat] = 1
+            r = flat // cols
+            c = flat - r * cols
+            if max_labels > 0:
+                lab = labels[r, c]
+                if lab > 0 and not seen[lab]:
+                    seen[lab] = 1
+                    n_seen += 1
+                    if n_seen >= max_labels:
+                        break
+            for k in range(8):
+                nr = r + dr[k]
+                nc = c + dc[k]
+                nflat = nr * cols + nc
+                if nr < 0 or nr >= rows or nc < 0 or nc >= cols or done[nflat]:
+                    continue
+                w = cost[nr, nc]
+                if not (w < INFINITY):
+                    continue
+                nd = d + w * step[k]
+                if nd < dist[nflat]:
+                    if dist[nflat] == INFINITY:
+                        touched.push_back(nflat)
+                    dist[nflat] = nd
+                    queue.push(Entry(-nd, nflat))
+        best.assign(top + 1, -1)
+        for i in range(<Py_ssize_t>touched.size()):
+            flat = touched[i]
+            lab = labels[flat // cols, flat % cols]
+            if lab <= 0:
+                continue
+            m = best[lab]
+            if m < 0:
+                n_out += 1
+                best[lab] = flat
+            elif dist[flat] < dist[m] or (dist[flat] == dist[m] and flat < m):
+                best[lab] = flat
+    out_d = np.empty(n_out, dtype=np.float64)
+    out_l = np.empty(n_out, dtype=np.int64)
+    out_f = np.empty(n_out, dtype=np.int64)
+    k = 0
+    for lab in range(1, top + 1):
+        if best[lab] >= 0:
+            out_d[k] = dist[best[lab]]
+            out_l[k] = lab
+            out_f[k] = best[lab]
+            k += 1
+    return out_d, out_l, out_f

@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from reference import dijkstra_reference
+from reference import costmap_reference, dijkstra_reference
 
 from mrexplore.config import NavConfig
 from mrexplore.grid import FREE, OCCUPIED, UNKNOWN
@@ -231,3 +231,68 @@ def test_unknown_costs_like_free_by_default():
     # with the old flat 253 the unknown cells away from the wall cost far more than free ones
     flat = costmap(unknown, 0.1, RADIUS, NavConfig(unknown_cost=253.0))
     assert flat[0, 11] == 253.0 > costmap(known, 0.1, RADIUS, NAV)[0, 11] == NAV.neutral_cost
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_costmap_equals_its_whole_grid_twin_bit_for_bit(seed):
+    # the compiled costmap reads costs from tables by squared distance and searches no farther
+    # than the inflation reaches: on random maps, resolutions, radii and inflation settings it
+    # must give exactly the formula's floats over a whole-grid distance transform
+    rng = np.random.default_rng(seed)
+    shape = (int(rng.integers(1, 70)), int(rng.integers(1, 70)))
+    share = rng.dirichlet([1.0, 1.0, 0.3])
+    grid = rng.choice(np.array([UNKNOWN, FREE, OCCUPIED], dtype=np.int8), size=shape, p=share)
+    resolution = float(rng.choice([0.05, 0.1, 0.2]))
+    radius = float(rng.uniform(0.05, 0.4))
+    nav = NavConfig(inflation_radius=float(rng.uniform(0.1, 1.2)),
+                    cost_scaling=float(rng.uniform(1.0, 20.0)),
+                    unknown_cost=float(rng.choice([NAV.neutral_cost, 253.0])))
+    np.testing.assert_array_equal(costmap(grid, resolution, radius, nav),
+                                  costmap_reference(grid, resolution, radius, nav))
+
+
+def test_costmap_equals_its_twin_on_the_seed_worlds():
+    from mrexplore.world import load_world
+
+    for name in ("blocks", "maze", "office", "warehouse"):
+        grid = load_world(name).truth.data
+        np.testing.assert_array_equal(costmap(grid, 0.1, RADIUS, NAV),
+                                      costmap_reference(grid, 0.1, RADIUS, NAV))
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_too_close_equals_the_whole_grid_clearance_comparison(seed):
+    from mrexplore.robot.planning import too_close
+
+    rng = np.random.default_rng(seed)
+    shape = (int(rng.integers(1, 70)), int(rng.integers(1, 70)))
+    grid = rng.choice(np.array([UNKNOWN, FREE, OCCUPIED], dtype=np.int8), size=shape,
+                      p=rng.dirichlet([1.0, 1.0, 0.2 if seed % 4 else 0.0]))
+    resolution = float(rng.choice([0.05, 0.1, 0.2]))
+    limit = float(rng.choice([0.0, 0.05, 0.2, rng.uniform(0.0, 1.0)]))
+    np.testing.assert_array_equal(too_close(grid, resolution, limit), clearance(grid, resolution) < limit)
+
+
+@pytest.mark.parametrize("seed", range(24))
+def test_nearest_in_labels_equals_the_whole_grid_search_and_sort(seed):
+    # nearest's per-label nearest reached cell, compiled, against the search cut short at
+    # max_labels and the whole-grid lexsort it replaced (ties in cost included)
+    from mrexplore import _kernels
+
+    rng = np.random.default_rng(seed)
+    shape = (int(rng.integers(1, 50)), int(rng.integers(1, 50)))
+    cost = rng.integers(1, 3, shape).astype(np.float64) if seed % 2 else rng.uniform(1.0, 4.0, shape)
+    cost[rng.random(shape) < 0.25] = np.inf
+    labels = np.where(rng.random(shape) < 0.15, rng.integers(1, 8, shape), 0).astype(np.int32)
+    start = random_start(seed, shape)
+    limit = int(rng.integers(1, 5))
+    dist, _ = distance_field(cost, start, labels, max_labels=limit)
+    reached = (labels > 0) & np.isfinite(dist)
+    flat = np.flatnonzero(reached)
+    labs, d = labels.ravel()[flat], dist.ravel()[flat]
+    order = np.lexsort((flat, d, labs))
+    first = order[np.r_[True, labs[order][1:] != labs[order][:-1]]] if flat.size else order
+    got = _kernels.nearest_in_labels(cost, *start, labels, limit)
+    np.testing.assert_array_equal(got[0], d[first])
+    np.testing.assert_array_equal(got[1], labs[first])
+    np.testing.assert_array_equal(got[2], flat[first])
