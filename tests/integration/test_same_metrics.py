@@ -1,5 +1,7 @@
 """Speed work must not change results: short runs of each shipped strategy, every metric compared
 with values stored from the code as it was (``same_metrics_reference.json`` beside this file).
+The stored values were made with the code before the speed work, under the run model of the time
+it was merged (with the timing variation of ``timing.*``): the speed work changed none of them.
 
 A deliberate change of the run model (a new default, a fixed bug) changes these values too. Then
 regenerate them, check the difference is the intended one, and commit the new file with the change::
