@@ -4,6 +4,7 @@
 #   mrexplore batch --config examples/conditions.yaml --out cond_off
 #   mrexplore batch --config examples/conditions.yaml --out cond_comms --set comms.radius=5
 #   mrexplore batch --config examples/conditions.yaml --out cond_fail --set failures.schedule=2@60
+#   mrexplore batch --config examples/conditions.yaml --out cond_drift --set odometry.drift=true
 #
 # and docs/conditions.md's table from the three results.csv files. Off (the first batch) is the
 # thesis' set-up: unlimited communication, no failures.
