@@ -134,3 +134,15 @@ class OccupancyMap:
 def empty_grid(spec: GridSpec, value: int = UNKNOWN) -> np.ndarray:
     """A new int8 grid of ``spec.shape`` filled with ``value``."""
     return np.full(spec.shape, value, dtype=np.int8)
+
+
+def disc_cells(spec: GridSpec, x: float, y: float, reach: float) -> tuple[np.ndarray, np.ndarray]:
+    """Cells ``(rows, cols)`` of ``spec`` whose centres lie within ``reach`` [m] of ``(x, y)``."""
+    r_lo, c_lo = spec.cell_of(x - reach, y - reach)
+    r_hi, c_hi = spec.cell_of(x + reach, y + reach)
+    r_lo, c_lo = max(r_lo, 0), max(c_lo, 0)
+    r_hi, c_hi = min(r_hi, spec.rows - 1), min(c_hi, spec.cols - 1)
+    rows, cols = np.mgrid[r_lo:r_hi + 1, c_lo:c_hi + 1]
+    xs, ys = spec.point_of(rows, cols)
+    inside = np.hypot(xs - x, ys - y) <= reach
+    return rows[inside], cols[inside]

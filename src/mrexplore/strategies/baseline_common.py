@@ -15,7 +15,7 @@ import math
 import numba
 import numpy as np
 
-from mrexplore.grid import OCCUPIED, UNKNOWN, GridSpec, Point, Pose
+from mrexplore.grid import OCCUPIED, UNKNOWN, GridSpec, Point, Pose, disc_cells
 from mrexplore.robot.planning import clearance, distance_field
 from mrexplore.strategies.base import GoalStatus, Observation
 
@@ -34,14 +34,7 @@ def passable_cost(merged: np.ndarray, resolution: float, clearance_m: float) -> 
 
 def own_disc(spec: GridSpec, pose: Pose, reach: float) -> tuple[np.ndarray, np.ndarray]:
     """Cells ``(rows, cols)`` whose centres lie within ``reach`` [m] of ``pose``."""
-    r_lo, c_lo = spec.cell_of(pose.x - reach, pose.y - reach)
-    r_hi, c_hi = spec.cell_of(pose.x + reach, pose.y + reach)
-    r_lo, c_lo = max(r_lo, 0), max(c_lo, 0)
-    r_hi, c_hi = min(r_hi, spec.rows - 1), min(c_hi, spec.cols - 1)
-    rows, cols = np.mgrid[r_lo:r_hi + 1, c_lo:c_hi + 1]
-    xs, ys = spec.point_of(rows, cols)
-    inside = np.hypot(xs - pose.x, ys - pose.y) <= reach
-    return rows[inside], cols[inside]
+    return disc_cells(spec, pose.x, pose.y, reach)
 
 
 def robot_distances(obs: Observation, i: int, cost: np.ndarray, robot_radius: float,

@@ -15,7 +15,7 @@ import math
 import numpy as np
 
 from mrexplore import _kernels
-from mrexplore.grid import OCCUPIED, UNKNOWN, Point
+from mrexplore.grid import OCCUPIED, UNKNOWN, Point, disc_cells
 from mrexplore.params import param
 from mrexplore.robot.frontiers import frontier_clusters
 from mrexplore.robot.planning import too_close
@@ -135,14 +135,7 @@ class Nearest:
         assert self.team is not None
         pose, spec = obs.poses[i], obs.spec
         reach = self.team.robot_radius + self.params.clearance + spec.resolution
-        r_lo, c_lo = spec.cell_of(pose.x - reach, pose.y - reach)
-        r_hi, c_hi = spec.cell_of(pose.x + reach, pose.y + reach)
-        r_lo, c_lo = max(r_lo, 0), max(c_lo, 0)
-        r_hi, c_hi = min(r_hi, spec.rows - 1), min(c_hi, spec.cols - 1)
-        rows, cols = np.mgrid[r_lo:r_hi + 1, c_lo:c_hi + 1]
-        xs, ys = spec.point_of(rows, cols)
-        inside = np.hypot(xs - pose.x, ys - pose.y) <= reach
-        return rows[inside], cols[inside]
+        return disc_cells(spec, pose.x, pose.y, reach)
 
     def _drop_near(self, obs: Observation, i: int, usable: np.ndarray) -> None:
         """Frontier cells within the goal tolerance would count as reached before being seen."""
