@@ -41,7 +41,7 @@ def test_the_cost_normaliser_is_the_diagonal_of_the_merged_map_received(monkeypa
         return real(targets, grid, spec, me, goals, poses, weights)
 
     monkeypatch.setattr(cfe_strategy, "rank", spy)
-    cfe = CFE(CFEParams(filter_latency=0))
+    cfe = CFE(CFEParams(startup_delay=0.0, filter_latency=0))
     cfe.reset(TeamInfo(1, (Pose(1.5, 1.5),), RES, 0.18, 50.0, 0.5), np.random.default_rng(0))
     small = spec_of(40, 30)
     cfe.decide(observe(1, np.full(small.shape, UNKNOWN, np.int8), small))
@@ -101,7 +101,7 @@ def test_the_filter_checks_each_robot_map_on_its_own_geometry():
 
 
 def scripted(monkeypatch, **params) -> CFE:
-    cfe = CFE(CFEParams(staggered_start=False, **params))
+    cfe = CFE(CFEParams(startup_delay=0.0, staggered_start=False, **params))
     cfe.reset(TeamInfo(1, (Pose(1.5, 1.5),), RES, 0.18, 50.0, 0.5), np.random.default_rng(0))
     goal = Candidate(0, 0, 3.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     monkeypatch.setattr(cfe, "_ranking", lambda i, obs, detection: [goal])
@@ -129,7 +129,7 @@ def test_the_filter_list_reaches_the_allocator_one_iteration_late():
     merged[5:25, 5:25] = FREE
     free = np.full(spec.shape, FREE, np.int8)
     team = TeamInfo(1, (Pose(1.5, 1.5),), RES, 0.18, 50.0, 0.5)
-    late, now = CFE(), CFE(CFEParams(filter_latency=0))
+    late, now = CFE(CFEParams(startup_delay=0.0)), CFE(CFEParams(startup_delay=0.0, filter_latency=0))
     for cfe in (late, now):
         cfe.reset(team, np.random.default_rng(0))
         cfe.decide(observe(1, merged, spec, merged))
@@ -154,3 +154,22 @@ def test_goals_are_cell_corners_in_float32():
     assert (centre.x, centre.y) == pytest.approx(spec.point_of(10, 20))
     # the goal point does not change the evaluation, only where the goal is sent
     assert corner.utility == centre.utility
+
+
+def test_no_module_iterates_before_the_start_up_delay_drawn_within_its_spread():
+    grid = np.full((30, 30), FREE, dtype=np.int8)
+    grid[:, 20:] = UNKNOWN
+    spec = spec_of(30, 30)
+    team = TeamInfo(1, (Pose(1.5, 1.5),), RES, 0.18, 50.0, 0.5)
+    starts = []
+    for seed in range(20):
+        cfe = CFE(CFEParams(staggered_start=False, startup_delay=3.0, startup_spread=1.0))
+        cfe.reset(team, np.random.default_rng(seed))
+        first = next(t for t in np.arange(0.0, 10.0, 0.1)
+                     if cfe.decide(observe(t, grid, spec)))  # type: ignore[arg-type]
+        starts.append(first)
+    assert all(2.0 - 1e-9 <= t <= 4.1 for t in starts) and len(set(starts)) > 5
+    exact = CFE(CFEParams(staggered_start=False, startup_delay=3.0, startup_spread=1.0))
+    exact.reset(TeamInfo(1, (Pose(1.5, 1.5),), RES, 0.18, 50.0, 0.5, vary=False),
+                np.random.default_rng(0))
+    assert not exact.decide(observe(2.9, grid, spec)) and exact.decide(observe(3.0, grid, spec))

@@ -419,7 +419,7 @@ def scripted_cfe(monkeypatch, n: int = 3, **overrides) -> tuple[CFE, GridSpec]:
     """A CFE whose ranking at decision t for any robot is [X_t, Y_t] (x = t, y = 1 or 2)."""
     spec = spec_of(60, 60)
     # goal management is logged as changes: only changed goals are returned here
-    cfe = CFE(CFEParams(**{"resend_goals": False, **overrides}))
+    cfe = CFE(CFEParams(**{"resend_goals": False, "startup_delay": 0.0, **overrides}))
     cfe.reset(TeamInfo(n, tuple(Pose(1.0 + i, 1.0) for i in range(n)), spec.resolution, 0.18, 50.0, 0.5),
               np.random.default_rng(0))
 
@@ -527,7 +527,7 @@ def test_filter_list_fallback_and_last_non_empty_list_kept():
     merged[5:25, 5:25] = FREE
     free = grid(40, 40, FREE)
     team = TeamInfo(1, (Pose(1.5, 1.5),), spec.resolution, 0.18, 50.0, 0.5)
-    cfe = CFE(CFEParams(filter_latency=0))  # the list reaches the allocator at once
+    cfe = CFE(CFEParams(startup_delay=0.0, filter_latency=0))  # the list reaches the allocator at once
     cfe.reset(team, np.random.default_rng(0))
 
     def obs(t, robot_map):
@@ -563,7 +563,7 @@ def test_presets_cfe_and_cfe_thesis():
 
 def test_bad_parameter_values_are_refused():
     with pytest.raises(ParameterError, match="goal_horizon"):
-        CFE(CFEParams(goal_horizon=0))
+        CFE(CFEParams(startup_delay=0.0, goal_horizon=0))
     with pytest.raises(ParameterError, match="did you mean 'obs_mult'"):
         make_strategy("cfe", {"obs_mul": 3})
 

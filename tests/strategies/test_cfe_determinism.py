@@ -73,8 +73,8 @@ def test_same_observations_same_goals(name):
 
 
 def test_debug_output_does_not_change_the_goals(tmp_path):
-    plain = episode(make_strategy("cfe", {"debug_plot_every": 5}), steps=12)
-    debugged = make_strategy("cfe", {"debug_plot_every": 5})
+    plain = episode(make_strategy("cfe", {"debug_plot_every": 5, "startup_delay": 0.0}), steps=12)
+    debugged = make_strategy("cfe", {"debug_plot_every": 5, "startup_delay": 0.0})
     debugged.enable_debug(tmp_path / "debug")
     assert episode(debugged, steps=12) == plain
     out = tmp_path / "debug"

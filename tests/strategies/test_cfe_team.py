@@ -46,7 +46,7 @@ def test_a_goal_reaches_the_teammates_discount_one_decision_later(monkeypatch):
     # each robot ranks against the other two robots' decision-1 goals, in robot order.
     spec = spec_of(30, 30)
     poses = [Pose(1.0 + i, 1.0) for i in range(3)]
-    cfe = CFE(CFEParams(staggered_start=False, resend_goals=False))
+    cfe = CFE(CFEParams(staggered_start=False, resend_goals=False, startup_delay=0.0))
     cfe.reset(TeamInfo(3, tuple(poses), spec.resolution, 0.18, 50.0, 0.5), np.random.default_rng(0))
     seen: dict[tuple[int, int], list[Point]] = {}
 
@@ -71,7 +71,7 @@ def test_the_discount_uses_the_teammates_goals_and_poses_only():
     spec = spec_of(30, 30)
     poses = (Pose(1.0, 1.0), Pose(2.0, 1.0), Pose(1.0, 2.0))
     goals = (Point(0.5, 2.5), None, Point(2.5, 0.5))
-    cfe = CFE()
+    cfe = CFE(CFEParams(startup_delay=0.0))
     cfe.reset(TeamInfo(3, poses, spec.resolution, 0.18, 50.0, 0.5), np.random.default_rng(0))
     cfe.decide(observation(spec, 1, poses, goals))  # remembers the published goals
     mates_goals, mates_poses = cfe._teammates(0, observation(spec, 2, poses, goals))
