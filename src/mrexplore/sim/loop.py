@@ -167,10 +167,10 @@ class Simulation:
 
         def node(period: float, what: str) -> Periodic:
             """A periodic node, with its phase and wake-up noise when the run varies."""
-            rng = np.random.default_rng(next(streams))
-            Periodic(period, what)  # refuses a period that is not positive, before any draw
+            rng = np.random.default_rng(next(streams))  # drawn either way: streams stay in step
+            exact = Periodic(period, what)  # refuses a period that is not positive, before any draw
             if not vary:
-                return Periodic(period, what)
+                return exact
             phase = float(rng.uniform(0.0, period)) if timing.random_phase else 0.0
             return Periodic(period, what, phase, timing.wake_sd, rng)
 
