@@ -67,6 +67,7 @@ REGISTRY: dict[str, StrategySpec | str] = {
     "minpos": "mrexplore.strategies.minpos:SPEC",
     "hungarian": "mrexplore.strategies.hungarian:SPEC",
     "mmpf": "mrexplore.strategies.mmpf:SPEC",
+    "fplus": "mrexplore.strategies.fplus:SPEC",
 }
 
 

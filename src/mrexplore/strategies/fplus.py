@@ -1,0 +1,176 @@
+"""``fplus``: mrexplore's own strategy, a frontier-cluster assignment built against what the
+baselines measurably lose time on.
+
+Source: our design (docs/strategies.md, section ``fplus``), built from the pieces of the baselines:
+frontier clusters (Yamauchi 1998, :mod:`mrexplore.robot.frontiers`), path costs and the timed
+blacklist of :mod:`mrexplore.strategies.baseline_common`, and the optimal one-to-one assignment of
+:mod:`mrexplore.strategies.hungarian` (Kuhn 1955, ``scipy.optimize.linear_sum_assignment``).
+
+What each part answers (the measurements are in docs/strategies.md):
+
+1. **Time, not cells, with a gain.** ``C[robot, cluster] = path [m] / speed - gain_weight *
+   min(frontier length [m], gain_cap)``: a short walk to a long frontier beats a slightly shorter
+   walk to a sliver, which is where nearest-frontier strategies pick up crumbs and come back.
+2. **One robot per cluster** (the assignment): no bunching while there are as many clusters as
+   robots. Robots left over share, but a cluster already taken costs ``spread_penalty`` [s] more
+   for each robot on it, so they spread over the taken clusters.
+3. **Hysteresis.** The cluster a robot is heading for (its goal within ``keep_radius`` of a cell
+   of it) costs ``switch_margin`` [s] less for that robot; when it is assigned again the goal is
+   not re-sent. CFE re-selects every few iterations and swaps goals; the margin keeps a robot on
+   its way unless another cluster is clearly better.
+4. **Re-plan when the frontier goes.** The assignment is solved again whenever the map changes, so
+   a goal whose frontier was seen from afar (the 50 m lidar often does that) is replaced at once,
+   not driven to until SUCCEEDED.
+5. **No unreachable goals twice.** A goal that ended ABORTED is avoided by that robot for
+   ``blacklist_time`` [s] around ``blacklist_radius`` [m] (longer than the baselines' 60 s: an
+   aborted frontier is usually behind a gap the robot cannot pass).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from mrexplore.grid import Point
+from mrexplore.params import param
+from mrexplore.strategies.base import GoalStatus, Observation, StrategySpec, TeamInfo
+from mrexplore.strategies.baseline_common import NO_PATH, TimedBlacklist, point_of_flat
+from mrexplore.strategies.hungarian import cluster_costs
+
+
+@dataclasses.dataclass(frozen=True)
+class FPlusParams:
+    rate_hz: float = param(1.0, "decisions per simulated second [Hz]", gt=0.0)
+    speed: float = param(0.3, "travel speed used to turn path length into time [m/s] "
+                         "(move_base max_vel_x)", gt=0.0)
+    min_cluster: int = param(3, "smallest frontier cluster considered [cells]", ge=1)
+    gain_weight: float = param(1.0, "time a metre of frontier is worth [s/m]", ge=0.0)
+    gain_cap: float = param(10.0, "frontier length beyond which a cluster gains no more [m]", ge=0.0)
+    switch_margin: float = param(5.0, "a robot's current cluster costs this much less for it [s]",
+                                 ge=0.0)
+    keep_radius: float = param(0.3, "a goal belongs to a cluster with a cell this close [m]", ge=0.0)
+    spread_penalty: float = param(20.0, "extra cost per robot already on a cluster, for robots "
+                                  "left over [s]", ge=0.0)
+    blacklist_time: float = param(300.0, "an aborted goal is avoided this long [s]", ge=0.0)
+    blacklist_radius: float = param(0.5, "around an aborted goal [m]", ge=0.0)
+    clearance: float = param(0.2, "path cells need this clearance to mapped walls [m]", ge=0.0)
+
+
+def current_cluster(obs: Observation, i: int, labels: np.ndarray, radius: float) -> int | None:
+    """The 0-based cluster robot ``i``'s goal under way belongs to (the label most cells within
+    ``radius`` [m] of the goal carry), or None (no goal, goal ended, or its frontier is gone).
+
+    Examples:
+        >>> from mrexplore.grid import GridSpec
+        >>> spec = GridSpec(rows=1, cols=6, resolution=1.0, origin_x=0.0, origin_y=0.0)
+        >>> obs = Observation(0.0, np.zeros((1, 6), np.int8), (), (), (Point(4.5, 0.5),),
+        ...                   (GoalStatus.ACTIVE,), spec)
+        >>> current_cluster(obs, 0, np.array([[1, 1, 0, 0, 2, 2]]), 0.5)
+        1
+    """
+    goal = obs.goals[i]
+    if goal is None or obs.statuses[i] not in (GoalStatus.ACTIVE, GoalStatus.PENDING):
+        return None
+    spec = obs.spec
+    r, c = spec.cell_of(goal.x, goal.y)
+    reach = max(1, int(round(radius / spec.resolution)))
+    window = labels[max(r - reach, 0):r + reach + 1, max(c - reach, 0):c + reach + 1]
+    found = window[window > 0]
+    if found.size == 0:
+        return None
+    return int(np.bincount(found).argmax()) - 1
+
+
+def time_costs(path_cells: np.ndarray, sizes: np.ndarray, resolution: float, p: FPlusParams
+               ) -> np.ndarray:
+    """float64 (robots, n) costs [s]: travel time minus the capped frontier gain (``inf`` stays).
+
+    Examples:
+        >>> p = FPlusParams(speed=0.5, gain_weight=1.0, gain_cap=2.0)
+        >>> time_costs(np.array([[10.0, np.inf]]), np.array([10, 50]), 0.1, p)
+        array([[ 1., inf]])
+    """
+    gain = p.gain_weight * np.minimum(sizes * resolution, p.gain_cap)
+    return path_cells * resolution / p.speed - gain[None, :]
+
+
+def assign(cost: np.ndarray, spread_penalty: float) -> dict[int, int]:
+    """Robot -> cluster: least total cost one-to-one; robots left over take their cheapest cluster
+    with ``spread_penalty`` added per robot already on it. ``inf`` entries are never used.
+
+    Examples:
+        >>> assign(np.array([[1.0, 2.0], [1.5, 10.0]]), 0.0)
+        {0: 1, 1: 0}
+        >>> assign(np.array([[1.0, 2.0]] * 4), 5.0)  # the fourth: 2 + 5 < 1 + 2 * 5
+        {0: 0, 1: 1, 2: 0, 3: 1}
+    """
+    from scipy.optimize import linear_sum_assignment  # only the assignment strategies need it
+
+    if cost.size == 0:
+        return {}
+    finite = np.where(np.isfinite(cost), cost, NO_PATH)
+    rows, cols = linear_sum_assignment(finite)
+    out = {int(r): int(c) for r, c in zip(rows, cols, strict=True) if np.isfinite(cost[r, c])}
+    load = np.bincount(list(out.values()), minlength=cost.shape[1]).astype(float)
+    for r in range(cost.shape[0]):
+        if r not in out and np.isfinite(cost[r]).any():
+            k = int(np.argmin(finite[r] + spread_penalty * load))
+            out[r] = k
+            load[k] += 1
+    return dict(sorted(out.items()))
+
+
+class FPlus:
+    """Time-with-gain assignment of robots to frontier clusters, with hysteresis and a blacklist."""
+
+    def __init__(self, params: FPlusParams):
+        self.params = params
+        self.rate_hz = params.rate_hz
+        self.team: TeamInfo | None = None
+        self.blacklist = TimedBlacklist(0, params.blacklist_time, params.blacklist_radius)
+        self.last_stamp: int | None = None
+
+    def reset(self, team: TeamInfo, rng: np.random.Generator) -> None:
+        self.team = team
+        self.blacklist = TimedBlacklist(team.n_robots, self.params.blacklist_time,
+                                        self.params.blacklist_radius)
+        self.last_stamp = None
+
+    def decide(self, obs: Observation) -> dict[int, Point | None]:
+        assert self.team is not None
+        p = self.params
+        self.blacklist.update(obs)
+        ended = any(s in (GoalStatus.SUCCEEDED, GoalStatus.ABORTED, GoalStatus.NONE)
+                    for k, s in enumerate(obs.statuses) if obs.is_alive(k))
+        if obs.map_stamp == self.last_stamp and not ended:
+            return {}  # nothing new: the last solution stands
+        self.last_stamp = obs.map_stamp
+        costs = cluster_costs(obs, self.team, p.min_cluster, p.clearance, self.blacklist)
+        sizes = np.bincount(costs.labels.ravel(), minlength=costs.cost.shape[1] + 1)[1:]
+        cost = time_costs(costs.cost, sizes, obs.spec.resolution, p)
+        heading = {i: current_cluster(obs, i, costs.labels, p.keep_radius)
+                   for i in range(self.team.n_robots)}
+        for i, k in heading.items():
+            if k is not None and np.isfinite(cost[i, k]):
+                cost[i, k] -= p.switch_margin
+        assignment = assign(cost, p.spread_penalty)
+        goals: dict[int, Point | None] = {}
+        for i in range(self.team.n_robots):
+            if not obs.is_alive(i):
+                continue
+            if i not in assignment:
+                if obs.goals[i] is not None:
+                    goals[i] = None
+                continue
+            if assignment[i] == heading[i]:
+                continue  # still on its way to the same cluster: do not restart navigation
+            goals[i] = point_of_flat(obs.spec, int(costs.cell[i, assignment[i]]))
+        return {i: g for i, g in goals.items() if g != obs.goals[i]}
+
+
+SPEC = StrategySpec(
+    "fplus", "ours: robots assigned to frontier clusters by travel time minus frontier gain, "
+    "with hysteresis, spreading and an aborted-goal blacklist", FPlusParams, FPlus,
+    source="mrexplore (docs/strategies.md, fplus); Yamauchi 1998 frontiers; Kuhn 1955 assignment "
+    "(scipy.optimize.linear_sum_assignment)")
