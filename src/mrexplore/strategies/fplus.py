@@ -32,7 +32,7 @@ import dataclasses
 
 import numpy as np
 
-from mrexplore.grid import Point
+from mrexplore.grid import UNKNOWN, Point
 from mrexplore.params import param
 from mrexplore.strategies.base import GoalStatus, Observation, StrategySpec, TeamInfo
 from mrexplore.strategies.baseline_common import NO_PATH, TimedBlacklist, point_of_flat
@@ -47,6 +47,10 @@ class FPlusParams:
     min_cluster: int = param(3, "smallest frontier cluster considered [cells]", ge=1)
     gain_weight: float = param(1.0, "time a metre of frontier is worth [s/m]", ge=0.0)
     gain_cap: float = param(10.0, "frontier length beyond which a cluster gains no more [m]", ge=0.0)
+    area_weight: float = param(0.0, "time a square metre of unknown cells within area_radius of "
+                               "the goal cell is worth [s/m^2]", ge=0.0)
+    area_radius: float = param(2.0, "half side of the square around a goal cell whose unknown cells "
+                               "count for area_weight [m]", gt=0.0)
     switch_margin: float = param(5.0, "a robot's current cluster costs this much less for it [s]",
                                  ge=0.0)
     keep_radius: float = param(0.3, "a goal belongs to a cluster with a cell this close [m]", ge=0.0)
@@ -93,6 +97,25 @@ def time_costs(path_cells: np.ndarray, sizes: np.ndarray, resolution: float, p: 
     """
     gain = p.gain_weight * np.minimum(sizes * resolution, p.gain_cap)
     return path_cells * resolution / p.speed - gain[None, :]
+
+
+def unknown_near(merged: np.ndarray, cells: np.ndarray, half: int) -> np.ndarray:
+    """Unknown cells within the square of half side ``half`` [cells] around each flat index of
+    ``cells`` (an integral image; -1 entries give 0).
+
+    Examples:
+        >>> g = np.array([[-1, -1, 0], [0, 0, 0], [0, 0, -1]], dtype=np.int8)
+        >>> unknown_near(g, np.array([[0, 8, -1]]), 1)
+        array([[2, 1, 0]])
+    """
+    rows, cols = merged.shape
+    integral = np.zeros((rows + 1, cols + 1), dtype=np.int64)
+    integral[1:, 1:] = (merged == UNKNOWN).cumsum(0).cumsum(1)
+    r, c = np.divmod(np.maximum(cells, 0), cols)
+    r0, r1 = np.clip(r - half, 0, rows), np.clip(r + half + 1, 0, rows)
+    c0, c1 = np.clip(c - half, 0, cols), np.clip(c + half + 1, 0, cols)
+    count = integral[r1, c1] - integral[r0, c1] - integral[r1, c0] + integral[r0, c0]
+    return np.where(cells >= 0, count, 0)
 
 
 def assign(cost: np.ndarray, spread_penalty: float) -> dict[int, int]:
@@ -148,7 +171,11 @@ class FPlus:
         self.last_stamp = obs.map_stamp
         costs = cluster_costs(obs, self.team, p.min_cluster, p.clearance, self.blacklist)
         sizes = np.bincount(costs.labels.ravel(), minlength=costs.cost.shape[1] + 1)[1:]
-        cost = time_costs(costs.cost, sizes, obs.spec.resolution, p)
+        res = obs.spec.resolution
+        cost = time_costs(costs.cost, sizes, res, p)
+        if p.area_weight > 0:
+            half = int(round(p.area_radius / res))
+            cost -= p.area_weight * unknown_near(obs.merged, costs.cell, half) * res * res
         heading = {i: current_cluster(obs, i, costs.labels, p.keep_radius)
                    for i in range(self.team.n_robots)}
         for i, k in heading.items():

@@ -1,0 +1,118 @@
+"""``fplus`` (our strategy) on hand-made grids: time costs with gain, hysteresis, re-planning when
+a frontier disappears, the aborted-goal blacklist and spreading, with values worked by hand."""
+
+from __future__ import annotations
+
+import doctest
+
+import numpy as np
+import pytest
+
+from mrexplore.grid import FREE, OCCUPIED, UNKNOWN, GridSpec, Point, Pose
+from mrexplore.robot.frontiers import frontier_clusters
+from mrexplore.strategies import fplus, get_spec
+from mrexplore.strategies.base import GoalStatus, Observation, TeamInfo
+
+LEFT, RIGHT = Point(0.25, 0.25), Point(1.75, 0.25)  # nearest frontier cells (2, 2) and (2, 17)
+ROBOT = (0.65, 0.25)  # cell (2, 6): 4 cells to LEFT, 11 to RIGHT
+
+
+@pytest.fixture
+def corridor():
+    """A 3-cell wide corridor (rows 1-3) from col 2 to col 17, walls above and below, unknown at
+    both ends: frontier clusters of 3 cells at col 2 and at col 17."""
+    spec = GridSpec(rows=5, cols=20, resolution=0.1, origin_x=0.0, origin_y=0.0)
+    grid = np.full(spec.shape, UNKNOWN, dtype=np.int8)
+    grid[1:4, 2:18] = FREE
+    grid[0, :] = grid[4, :] = OCCUPIED
+    return grid, spec
+
+
+def observation(t, grid, spec, poses, goals=None, statuses=None, stamp=0) -> Observation:
+    n = len(poses)
+    return Observation(
+        time=t, merged=grid, robot_maps=(grid,) * n, poses=tuple(Pose(x, y, 0.0) for x, y in poses),
+        goals=tuple(goals or (None,) * n), statuses=tuple(statuses or (GoalStatus.NONE,) * n),
+        spec=spec, map_stamp=stamp)
+
+
+def started(n, **params) -> fplus.FPlus:
+    strategy = fplus.FPlus(fplus.FPlusParams(clearance=0.0, **params))
+    strategy.reset(TeamInfo(n_robots=n, start_poses=(Pose(0, 0, 0),) * n, resolution=0.1,
+                            robot_radius=0.0, sensor_range=50.0, goal_tolerance=0.05),
+                   np.random.default_rng(0))
+    return strategy
+
+
+def test_docstring_examples():
+    assert doctest.testmod(fplus).failed == 0
+
+
+def test_registered_as_a_central_strategy():
+    spec = get_spec("fplus")
+    assert spec.factory is fplus.FPlus and not spec.decentralised and "Kuhn" in spec.source
+
+
+def test_time_costs_by_hand():
+    # 0.3 m/s: 30 cells = 3 m = 10 s; gains 1 s/m * min(0.5 m, 2 m) and min(4 m, 2 m)
+    p = fplus.FPlusParams(speed=0.3, gain_weight=1.0, gain_cap=2.0)
+    cost = fplus.time_costs(np.array([[30.0, 30.0]]), np.array([5, 40]), 0.1, p)
+    np.testing.assert_allclose(cost, [[9.5, 8.0]])
+
+
+def test_gain_prefers_the_longer_frontier():
+    # the longer frontier is 9 cells (0.9 m, 3 s at 0.3 m/s) further but 5.7 m longer: with a gain
+    # of 1 s/m capped at 4 m it is 3 - 3.7 s cheaper
+    path = np.array([[10.0, 19.0]])
+    sizes = np.array([3, 60])
+    none = fplus.time_costs(path, sizes, 0.1, fplus.FPlusParams(gain_weight=0.0))
+    some = fplus.time_costs(path, sizes, 0.1, fplus.FPlusParams(gain_weight=1.0, gain_cap=4.0))
+    assert fplus.assign(none, 0.0) == {0: 0} and fplus.assign(some, 0.0) == {0: 1}
+
+
+def test_nearest_cluster_first(corridor):
+    grid, spec = corridor
+    # equal gains (3 cells each): LEFT 4 cells = 1.33 s, RIGHT 11 cells = 3.67 s
+    assert started(1).decide(observation(0.0, grid, spec, [ROBOT])) == {0: LEFT}
+
+
+def test_hysteresis_keeps_the_goal_under_way(corridor):
+    grid, spec = corridor
+    moving = dict(goals=[RIGHT], statuses=[GoalStatus.ACTIVE], stamp=1)
+    # RIGHT 3.67 s - margin 5 s < LEFT 1.33 s: kept, nothing re-sent
+    assert started(1, switch_margin=5.0).decide(observation(1.0, grid, spec, [ROBOT], **moving)) == {}
+    # without the margin the robot switches to the nearer cluster
+    assert started(1, switch_margin=0.0).decide(
+        observation(1.0, grid, spec, [ROBOT], **moving)) == {0: LEFT}
+
+
+def test_goal_replaced_when_its_frontier_is_seen(corridor):
+    grid, spec = corridor
+    seen = grid.copy()
+    seen[1:4, 18] = FREE  # the right end was seen, a wall behind it: its frontier is gone
+    seen[1:4, 19] = OCCUPIED
+    moving = dict(goals=[RIGHT], statuses=[GoalStatus.ACTIVE], stamp=1)
+    assert fplus.current_cluster(observation(1.0, seen, spec, [ROBOT], **moving), 0,
+                                 frontier_clusters(seen, 3)[0], 0.3) is None
+    assert started(1, switch_margin=100.0).decide(
+        observation(1.0, seen, spec, [ROBOT], **moving)) == {0: LEFT}
+
+
+def test_aborted_goal_is_not_chosen_again(corridor):
+    grid, spec = corridor
+    strategy = started(1)
+    aborted = dict(goals=[LEFT], statuses=[GoalStatus.ABORTED], stamp=1)
+    assert strategy.decide(observation(5.0, grid, spec, [ROBOT], **aborted)) == {0: RIGHT}
+    # still avoided 299 s later (blacklist_time 300 s), chosen again after it
+    idle = dict(goals=[RIGHT], statuses=[GoalStatus.SUCCEEDED])
+    assert strategy.decide(observation(304.0, grid, spec, [ROBOT], stamp=2, **idle)) == {}
+    assert strategy.decide(observation(306.0, grid, spec, [ROBOT], stamp=3, **idle)) == {0: LEFT}
+
+
+def test_robots_spread_one_per_cluster_then_share(corridor):
+    grid, spec = corridor
+    # two robots at cells (2, 6) and (2, 9): 4 + 8 cells beats 11 + 7; the third robot at (2, 7)
+    # shares a cluster: LEFT 5 cells + 20 s penalty vs RIGHT 10 cells + 20 s: LEFT
+    poses = [(0.65, 0.25), (0.95, 0.25), (0.75, 0.25)]
+    goals = started(3).decide(observation(0.0, grid, spec, poses))
+    assert goals[0] == LEFT and goals[1] == RIGHT and goals[2] == LEFT
