@@ -37,7 +37,11 @@ def observation(t, grid, spec, poses, goals=None, statuses=None, stamp=0) -> Obs
 
 
 def started(n, **params) -> fplus.FPlus:
-    strategy = fplus.FPlus(fplus.FPlusParams(clearance=0.0, **params))
+    """An fplus for ``n`` robots with the hand-worked settings: 3-cell clusters count, a gain of
+    1 s per metre of frontier, no area gain, no near radius, no clearance."""
+    settings = dict(clearance=0.0, min_cluster=3, gain_weight=1.0, area_weight=0.0,
+                    near_radius=0.0) | params
+    strategy = fplus.FPlus(fplus.FPlusParams(**settings))
     strategy.reset(TeamInfo(n_robots=n, start_poses=(Pose(0, 0, 0),) * n, resolution=0.1,
                             robot_radius=0.0, sensor_range=50.0, goal_tolerance=0.05),
                    np.random.default_rng(0))
@@ -76,6 +80,18 @@ def test_nearest_cluster_first(corridor):
     assert started(1).decide(observation(0.0, grid, spec, [ROBOT])) == {0: LEFT}
 
 
+def test_frontier_beside_the_robot_left_while_another_is_in_reach(corridor):
+    grid, spec = corridor
+    # LEFT's nearest cell is 0.4 m away, so its whole 3-cell column lies within 0.5 m: left out
+    assert started(1, near_radius=0.5).decide(observation(0.0, grid, spec, [ROBOT])) == {0: RIGHT}
+    only_left = grid.copy()
+    only_left[1:4, 18] = FREE  # the right end closed by a wall: LEFT is the only cluster...
+    only_left[1:4, 19] = OCCUPIED
+    # ...so it is taken after all
+    assert started(1, near_radius=0.5).decide(
+        observation(0.0, only_left, spec, [ROBOT])) == {0: LEFT}
+
+
 def test_hysteresis_keeps_the_goal_under_way(corridor):
     grid, spec = corridor
     moving = dict(goals=[RIGHT], statuses=[GoalStatus.ACTIVE], stamp=1)
@@ -107,6 +123,20 @@ def test_aborted_goal_is_not_chosen_again(corridor):
     idle = dict(goals=[RIGHT], statuses=[GoalStatus.SUCCEEDED])
     assert strategy.decide(observation(304.0, grid, spec, [ROBOT], stamp=2, **idle)) == {}
     assert strategy.decide(observation(306.0, grid, spec, [ROBOT], stamp=3, **idle)) == {0: LEFT}
+
+
+def test_area_gain_prefers_the_open_side(corridor):
+    grid, spec = corridor
+    grid = grid.copy()
+    grid[0:5, 0:2] = OCCUPIED  # the left end is closed off 2 cells behind its frontier...
+    grid[1:4, 1] = UNKNOWN  # ...leaving 3 unknown cells; the right end keeps 3 x 2 = 6
+    # within 0.2 m (2 cells) of the goal cells: LEFT (2, 2) 3 unknown, RIGHT (2, 17) 6 unknown;
+    # at 10 s/m^2 that is 0.3 s against 0.6 s: not enough to beat 4 against 11 cells (2.33 s)
+    assert started(1, area_weight=10.0, area_radius=0.2).decide(
+        observation(0.0, grid, spec, [ROBOT])) == {0: LEFT}
+    # at 100 s/m^2: LEFT 1.33 - 3 = -1.67 s, RIGHT 3.67 - 6 = -2.33 s: the open side
+    assert started(1, area_weight=100.0, area_radius=0.2).decide(
+        observation(0.0, grid, spec, [ROBOT])) == {0: RIGHT}
 
 
 def test_robots_spread_one_per_cluster_then_share(corridor):

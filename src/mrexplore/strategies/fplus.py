@@ -21,7 +21,11 @@ What each part answers (the measurements are in docs/strategies.md):
 4. **Re-plan when the frontier goes.** The assignment is solved again whenever the map changes, so
    a goal whose frontier was seen from afar (the 50 m lidar often does that) is replaced at once,
    not driven to until SUCCEEDED.
-5. **No unreachable goals twice.** A goal that ended ABORTED is avoided by that robot for
+5. **No spinning on the spot.** Frontier cells within ``near_radius`` of a robot (the cells behind
+   its 180 degree laser, at the start of a run and after each stop) are left out for that robot
+   while any other cluster is in reach: turning round to see them costs seconds for a few cells,
+   and they are seen on the way past or by a teammate.
+6. **No unreachable goals twice.** A goal that ended ABORTED is avoided by that robot for
    ``blacklist_time`` [s] around ``blacklist_radius`` [m] (longer than the baselines' 60 s: an
    aborted frontier is usually behind a gap the robot cannot pass).
 """
@@ -44,15 +48,17 @@ class FPlusParams:
     rate_hz: float = param(1.0, "decisions per simulated second [Hz]", gt=0.0)
     speed: float = param(0.3, "travel speed used to turn path length into time [m/s] "
                          "(move_base max_vel_x)", gt=0.0)
-    min_cluster: int = param(3, "smallest frontier cluster considered [cells]", ge=1)
-    gain_weight: float = param(1.0, "time a metre of frontier is worth [s/m]", ge=0.0)
+    min_cluster: int = param(10, "smallest frontier cluster considered [cells]", ge=1)
+    gain_weight: float = param(3.0, "time a metre of frontier is worth [s/m]", ge=0.0)
     gain_cap: float = param(10.0, "frontier length beyond which a cluster gains no more [m]", ge=0.0)
-    area_weight: float = param(0.0, "time a square metre of unknown cells within area_radius of "
+    area_weight: float = param(2.0, "time a square metre of unknown cells within area_radius of "
                                "the goal cell is worth [s/m^2]", ge=0.0)
     area_radius: float = param(2.0, "half side of the square around a goal cell whose unknown cells "
                                "count for area_weight [m]", gt=0.0)
     switch_margin: float = param(5.0, "a robot's current cluster costs this much less for it [s]",
                                  ge=0.0)
+    near_radius: float = param(1.0, "frontier cells this close to a robot are left to the others "
+                               "while it has any other cluster to go to [m]", ge=0.0)
     keep_radius: float = param(0.3, "a goal belongs to a cluster with a cell this close [m]", ge=0.0)
     spread_penalty: float = param(20.0, "extra cost per robot already on a cluster, for robots "
                                   "left over [s]", ge=0.0)
@@ -169,7 +175,11 @@ class FPlus:
         if obs.map_stamp == self.last_stamp and not ended:
             return {}  # nothing new: the last solution stands
         self.last_stamp = obs.map_stamp
-        costs = cluster_costs(obs, self.team, p.min_cluster, p.clearance, self.blacklist)
+        near = dataclasses.replace(self.team, goal_tolerance=max(p.near_radius,
+                                                                 self.team.goal_tolerance))
+        costs = cluster_costs(obs, near, p.min_cluster, p.clearance, self.blacklist)
+        if not np.isfinite(costs.cost).any():  # only the cells beside the robots are left
+            costs = cluster_costs(obs, self.team, p.min_cluster, p.clearance, self.blacklist)
         sizes = np.bincount(costs.labels.ravel(), minlength=costs.cost.shape[1] + 1)[1:]
         res = obs.spec.resolution
         cost = time_costs(costs.cost, sizes, res, p)
