@@ -21,7 +21,8 @@ What each part answers (the measurements are in docs/strategies.md):
 4. **Re-plan when the frontier goes.** The assignment is solved again whenever the map changes, so
    a goal whose frontier was seen from afar (the 50 m lidar often does that) is replaced at once,
    not driven to until SUCCEEDED.
-5. **No spinning on the spot.** Frontier cells within ``near_radius`` of a robot (the cells behind
+5. **Optional: no spinning on the spot** (off by default: measured no gain). Frontier cells
+   within ``near_radius`` of a robot (the cells behind
    its 180 degree laser, at the start of a run and after each stop) are left out for that robot
    while any other cluster is in reach: turning round to see them costs seconds for a few cells,
    and they are seen on the way past or by a teammate.
@@ -57,7 +58,7 @@ class FPlusParams:
                                "count for area_weight [m]", gt=0.0)
     switch_margin: float = param(5.0, "a robot's current cluster costs this much less for it [s]",
                                  ge=0.0)
-    near_radius: float = param(1.0, "frontier cells this close to a robot are left to the others "
+    near_radius: float = param(0.0, "frontier cells this close to a robot are left to the others "
                                "while it has any other cluster to go to [m]", ge=0.0)
     keep_radius: float = param(0.3, "a goal belongs to a cluster with a cell this close [m]", ge=0.0)
     spread_penalty: float = param(20.0, "extra cost per robot already on a cluster, for robots "
