@@ -1,0 +1,17 @@
+"""examples/baselines.yaml: every shipped strategy on the four worlds, near and far."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from mrexplore.experiments.plan import load_plan
+from mrexplore.strategies import known_names
+
+
+def test_the_baselines_experiment_runs_every_shipped_strategy():
+    plan = load_plan(Path(__file__).parents[2] / "examples" / "baselines.yaml")
+    # cfe-thesis is cfe with other parameter values, not another strategy
+    assert set(plan.strategies) == set(known_names()) - {"cfe-thesis"}
+    assert plan.worlds == ("blocks", "maze", "office", "warehouse") and plan.starts == ("near", "far")
+    assert plan.robots == (3,) and plan.runs == 3
+    assert len(plan.expand()) == 9 * 8 * 3
