@@ -13,7 +13,7 @@ import csv
 import sys
 from pathlib import Path
 
-STRATEGIES = ["greedy", "burgard", "minpos", "hungarian", "mmpf"]
+STRATEGIES = ["greedy", "burgard", "minpos", "hungarian", "mmpf", "fplus"]
 
 
 def main(folders: list[str]) -> None:
