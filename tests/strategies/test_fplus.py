@@ -146,3 +146,21 @@ def test_robots_spread_one_per_cluster_then_share(corridor):
     poses = [(0.65, 0.25), (0.95, 0.25), (0.75, 0.25)]
     goals = started(3).decide(observation(0.0, grid, spec, poses))
     assert goals[0] == LEFT and goals[1] == RIGHT and goals[2] == LEFT
+
+
+def test_a_robot_with_no_path_under_the_clearance_rule_goes_to_its_nearest_frontier(corridor):
+    # a 1-cell wide gap between the robot (col 6) and both ends: with 0.1 m of clearance no path
+    # leaves it; the fallback sends it to the nearest frontier cell in a straight line (LEFT), and
+    # without the fallback it stays idle
+    grid, spec = corridor
+    grid = grid.copy()
+    grid[1:4, 4] = OCCUPIED
+    grid[2, 4] = FREE
+    grid[1:4, 8] = OCCUPIED
+    grid[2, 8] = FREE
+    obs = observation(0.0, grid, spec, [ROBOT])
+    assert started(1, clearance=0.1).decide(obs) == {0: LEFT}
+    assert started(1, clearance=0.1, unreachable_fallback=False).decide(obs) == {}
+    # a goal under way is kept, not sent again at every decision
+    busy = observation(1.0, grid, spec, [ROBOT], goals=[LEFT], statuses=[GoalStatus.ACTIVE], stamp=1)
+    assert started(1, clearance=0.1).decide(busy) == {}

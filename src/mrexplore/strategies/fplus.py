@@ -66,6 +66,10 @@ class FPlusParams:
     blacklist_time: float = param(300.0, "an aborted goal is avoided this long [s]", ge=0.0)
     blacklist_radius: float = param(0.5, "around an aborted goal [m]", ge=0.0)
     clearance: float = param(0.2, "path cells need this clearance to mapped walls [m]", ge=0.0)
+    unreachable_fallback: bool = param(True, "a robot with no cluster reachable under these path "
+                                       "rules goes to the frontier cell nearest to it in a straight "
+                                       "line (navigation plans through unknown space and decides); "
+                                       "false: it stays idle")
 
 
 def current_cluster(obs: Observation, i: int, labels: np.ndarray, radius: float) -> int | None:
@@ -197,6 +201,13 @@ class FPlus:
         for i in range(self.team.n_robots):
             if not obs.is_alive(i):
                 continue
+            if i not in assignment and p.unreachable_fallback and not np.isfinite(cost[i]).any():
+                fallback = self._nearest_frontier(obs, i, costs.labels)
+                if fallback is not None:
+                    if obs.goals[i] is None or obs.statuses[i] not in (GoalStatus.ACTIVE,
+                                                                        GoalStatus.PENDING):
+                        goals[i] = fallback  # one under way is kept: no restart every decision
+                    continue
             if i not in assignment:
                 if obs.goals[i] is not None:
                     goals[i] = None
@@ -205,6 +216,23 @@ class FPlus:
                 continue  # still on its way to the same cluster: do not restart navigation
             goals[i] = point_of_flat(obs.spec, int(costs.cell[i, assignment[i]]))
         return {i: g for i, g in goals.items() if g != obs.goals[i]}
+
+    def _nearest_frontier(self, obs: Observation, i: int, labels: np.ndarray) -> Point | None:
+        """The frontier cell nearest to robot ``i`` in a straight line, outside its blacklist and
+        its goal tolerance; None when there is none. Measured need: on a generated building a
+        narrow door with teammates mapped beside it left two robots with no path under the
+        clearance rule, and they idled for the rest of the run (docs/strategies.md)."""
+        assert self.team is not None
+        spec, pose = obs.spec, obs.poses[i]
+        usable = self.blacklist.mask_out(i, spec, labels)
+        rows, cols = np.nonzero(usable)
+        if len(rows) == 0:
+            return None
+        xs, ys = spec.point_of(rows, cols)
+        d = np.hypot(xs - pose.x, ys - pose.y)
+        d[d <= self.team.goal_tolerance] = np.inf  # counted as reached before it is seen
+        k = int(np.argmin(d))
+        return None if not np.isfinite(d[k]) else Point(float(xs[k]), float(ys[k]))
 
 
 SPEC = StrategySpec(
