@@ -82,6 +82,14 @@ def drop_near(labels: np.ndarray, spec: GridSpec, pose: Pose, radius: float) -> 
     return out
 
 
+def nothing_new(obs: Observation, last_stamp: int | None) -> bool:
+    """Whether the last assignment still stands: no new map since ``last_stamp`` and no live
+    robot's goal ended (SUCCEEDED, ABORTED) or missing (NONE)."""
+    ended = any(s in (GoalStatus.SUCCEEDED, GoalStatus.ABORTED, GoalStatus.NONE)
+                for k, s in enumerate(obs.statuses) if obs.is_alive(k))
+    return obs.map_stamp == last_stamp and not ended
+
+
 def point_of_flat(spec: GridSpec, flat: int) -> Point:
     return Point(*spec.point_of(flat // spec.cols, flat % spec.cols))
 

@@ -40,7 +40,7 @@ import numpy as np
 from mrexplore.grid import UNKNOWN, Point
 from mrexplore.params import param
 from mrexplore.strategies.base import GoalStatus, Observation, StrategySpec, TeamInfo
-from mrexplore.strategies.baseline_common import NO_PATH, TimedBlacklist, point_of_flat
+from mrexplore.strategies.baseline_common import NO_PATH, TimedBlacklist, nothing_new, point_of_flat
 from mrexplore.strategies.hungarian import cluster_costs
 
 
@@ -175,10 +175,8 @@ class FPlus:
         assert self.team is not None
         p = self.params
         self.blacklist.update(obs)
-        ended = any(s in (GoalStatus.SUCCEEDED, GoalStatus.ABORTED, GoalStatus.NONE)
-                    for k, s in enumerate(obs.statuses) if obs.is_alive(k))
-        if obs.map_stamp == self.last_stamp and not ended:
-            return {}  # nothing new: the last solution stands
+        if nothing_new(obs, self.last_stamp):
+            return {}  # the last solution stands
         self.last_stamp = obs.map_stamp
         near = dataclasses.replace(self.team, goal_tolerance=max(p.near_radius,
                                                                  self.team.goal_tolerance))

@@ -34,6 +34,7 @@ from mrexplore.strategies.baseline_common import (
     TimedBlacklist,
     cluster_nearest,
     drop_near,
+    nothing_new,
     passable_cost,
     point_of_flat,
     robot_distances,
@@ -142,10 +143,8 @@ class Hungarian:
         assert self.team is not None
         p = self.params
         self.blacklist.update(obs)
-        ended = any(s in (GoalStatus.SUCCEEDED, GoalStatus.ABORTED, GoalStatus.NONE)
-                    for k, s in enumerate(obs.statuses) if obs.is_alive(k))
-        if obs.map_stamp == self.last_stamp and not ended:
-            return {}  # nothing changed: the last solution stands
+        if nothing_new(obs, self.last_stamp):
+            return {}  # the last solution stands
         self.last_stamp = obs.map_stamp
         costs = cluster_costs(obs, self.team, p.min_cluster, p.clearance, self.blacklist)
         assignment = optimal_assignment(costs.cost)
