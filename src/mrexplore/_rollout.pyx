@@ -611,50 +611,25 @@ def target_distance(const unsigned char[:, ::1] cost, const unsigned char[:, ::1
     distance is its shortest path's length, an obstacle is valued once a reached cell touches
     it), so the search runs on a padded copy whose border is never entered: no edge tests.
     """
-    cdef int ny = cost.shape[0], nx = cost.shape[1], k = seeds.shape[0], i, r, c, n, w = nx + 2
-    cdef int head = 0, tail = 0, cxy, nb, j, here
-    # distances in int (exact, half the memory of doubles) until the end, codes below 0:
-    # UNSEEN free, BLOCKED unseen (lethal / inscribed / unknown, not under the robot), OBSTACLE
-    # a blocked cell that a reached cell touched, BORDER the padding
-    cdef int UNSEEN = -1, OBSTACLE = -2, BORDER = -3, BLOCKED = -4
+    cdef int ny = cost.shape[0], nx = cost.shape[1], k = seeds.shape[0], r, c, w = nx + 2
     cdef vector[int] work
     cdef vector[int] queue
-    cdef int offs[4]
     cdef unsigned char v
-    offs[0] = -1
-    offs[1] = 1
-    offs[2] = -w
-    offs[3] = w
     with nogil:
-        work.assign(w * (ny + 2), BORDER)
-        queue.resize(nx * ny + k)
+        # distances in int (exact, half the memory of doubles) until the end; the codes of
+        # _grid_bfs: unseen free, blocked (lethal / inscribed / unknown, not under the robot),
+        # obstacle (a blocked cell a reached cell touched), border (the padding)
+        work.assign(w * (ny + 2), _BORDER)
+        queue.resize(nx * ny + k + 1)
         for r in range(ny):
             for c in range(nx):
                 v = cost[r, c]
-                work[(r + 1) * w + c + 1] = BLOCKED if (not within_robot[r, c] and (
-                    v == LETHAL or v == LETHAL - 1 or v == NO_INFORMATION)) else UNSEEN
-        for i in range(k):
-            n = <int>((seeds[i, 0] + 1) * w + seeds[i, 1] + 1)
-            work[n] = 0
-            queue[tail] = n
-            tail += 1
-        while head < tail:
-            cxy = queue[head]
-            head += 1
-            here = work[cxy] + 1
-            for j in range(4):
-                nb = cxy + offs[j]
-                if work[nb] == UNSEEN:
-                    work[nb] = here
-                    queue[tail] = nb
-                    tail += 1
-                elif work[nb] == BLOCKED:
-                    work[nb] = OBSTACLE
-        for r in range(ny):
-            for c in range(nx):
-                n = work[(r + 1) * w + c + 1]
-                out[r, c] = <double>n if n >= 0 else (
-                    <double>(nx * ny) if n == OBSTACLE else <double>(nx * ny + 1))
+                work[(r + 1) * w + c + 1] = _BLOCKED if (not within_robot[r, c] and (
+                    v == LETHAL or v == LETHAL - 1 or v == NO_INFORMATION)) else _UNSEEN
+        if k > 0:
+            _grid_bfs(&work[0], w, &queue[0], seeds, 0, k)
+        if nx * ny > 0:
+            _write_distances(&work[0], w, ny, nx, &out[0, 0])
 
 
 cdef int _UNSEEN = -1, _OBSTACLE = -2, _BORDER = -3, _BLOCKED = -4  # target_distances' codes
