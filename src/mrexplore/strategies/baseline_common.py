@@ -17,7 +17,7 @@ import numpy as np
 
 from mrexplore.grid import OCCUPIED, UNKNOWN, GridSpec, Point, Pose, disc_cells
 from mrexplore.robot.planning import clearance, distance_field
-from mrexplore.strategies.base import GoalStatus, Observation
+from mrexplore.strategies.base import GoalStatus, Observation, TeamInfo
 
 # a path cost that stands for "no path" in assignment matrices (scipy wants finite entries)
 NO_PATH = 1e12
@@ -80,6 +80,25 @@ def drop_near(labels: np.ndarray, spec: GridSpec, pose: Pose, radius: float) -> 
     out = labels.copy()
     out[own_disc(spec, pose, radius)] = 0
     return out
+
+
+class BlacklistedAssigner:
+    """The state that ``hungarian`` and ``fplus`` share: their parameters (with ``rate_hz``,
+    ``blacklist_time``, ``blacklist_radius``), the team, each robot's timed blacklist of aborted
+    goals, and the map stamp of the last solution."""
+
+    def __init__(self, params) -> None:
+        self.params = params
+        self.rate_hz = params.rate_hz
+        self.team: TeamInfo | None = None
+        self.blacklist = TimedBlacklist(0, params.blacklist_time, params.blacklist_radius)
+        self.last_stamp: int | None = None
+
+    def reset(self, team: TeamInfo, rng: np.random.Generator) -> None:
+        self.team = team
+        self.blacklist = TimedBlacklist(team.n_robots, self.params.blacklist_time,
+                                        self.params.blacklist_radius)
+        self.last_stamp = None
 
 
 def nothing_new(obs: Observation, last_stamp: int | None) -> bool:

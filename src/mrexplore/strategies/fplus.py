@@ -39,8 +39,13 @@ import numpy as np
 
 from mrexplore.grid import UNKNOWN, Point
 from mrexplore.params import param
-from mrexplore.strategies.base import GoalStatus, Observation, StrategySpec, TeamInfo
-from mrexplore.strategies.baseline_common import NO_PATH, TimedBlacklist, nothing_new, point_of_flat
+from mrexplore.strategies.base import GoalStatus, Observation, StrategySpec
+from mrexplore.strategies.baseline_common import (
+    NO_PATH,
+    BlacklistedAssigner,
+    nothing_new,
+    point_of_flat,
+)
 from mrexplore.strategies.hungarian import cluster_costs
 
 
@@ -155,21 +160,8 @@ def assign(cost: np.ndarray, spread_penalty: float) -> dict[int, int]:
     return dict(sorted(out.items()))
 
 
-class FPlus:
+class FPlus(BlacklistedAssigner):
     """Time-with-gain assignment of robots to frontier clusters, with hysteresis and a blacklist."""
-
-    def __init__(self, params: FPlusParams):
-        self.params = params
-        self.rate_hz = params.rate_hz
-        self.team: TeamInfo | None = None
-        self.blacklist = TimedBlacklist(0, params.blacklist_time, params.blacklist_radius)
-        self.last_stamp: int | None = None
-
-    def reset(self, team: TeamInfo, rng: np.random.Generator) -> None:
-        self.team = team
-        self.blacklist = TimedBlacklist(team.n_robots, self.params.blacklist_time,
-                                        self.params.blacklist_radius)
-        self.last_stamp = None
 
     def decide(self, obs: Observation) -> dict[int, Point | None]:
         assert self.team is not None

@@ -31,6 +31,7 @@ from mrexplore.robot.frontiers import frontier_clusters
 from mrexplore.strategies.base import GoalStatus, Observation, StrategySpec, TeamInfo
 from mrexplore.strategies.baseline_common import (
     NO_PATH,
+    BlacklistedAssigner,
     TimedBlacklist,
     cluster_nearest,
     drop_near,
@@ -123,21 +124,8 @@ def keeps_goal(obs: Observation, i: int, labels: np.ndarray, cluster: int, radiu
     return bool((window == cluster + 1).any())
 
 
-class Hungarian:
+class Hungarian(BlacklistedAssigner):
     """Least-total-cost assignment of robots to frontier clusters, re-solved when the map changes."""
-
-    def __init__(self, params: HungarianParams):
-        self.params = params
-        self.rate_hz = params.rate_hz
-        self.team: TeamInfo | None = None
-        self.blacklist = TimedBlacklist(0, params.blacklist_time, params.blacklist_radius)
-        self.last_stamp: int | None = None
-
-    def reset(self, team: TeamInfo, rng: np.random.Generator) -> None:
-        self.team = team
-        self.blacklist = TimedBlacklist(team.n_robots, self.params.blacklist_time,
-                                        self.params.blacklist_radius)
-        self.last_stamp = None
 
     def decide(self, obs: Observation) -> dict[int, Point | None]:
         assert self.team is not None
