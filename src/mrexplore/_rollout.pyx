@@ -134,21 +134,28 @@ cdef double line_cost(const Grid* g, int x0, int x1, int y0, int y1) noexcept no
     return lc
 
 
-cdef double footprint_cost_c(const Grid* g, const Footprint* fp, double x, double y,
-                             double th) noexcept nogil:
+cdef inline double footprint_cost_c(const Grid* g, const Footprint* fp, double x, double y,
+                                    double th) noexcept nogil:
     """WorldModel::footprintCost + CostmapModel::footprintCost: the outline's worst cell.
 
-    -1 lethal on the outline, -2 unknown on it, -3 centre or a corner off the grid. Each corner
-    is mapped once (the original maps it for both of its edges, with the same result), but an
-    edge's corners are checked in the original's order, so the first failure is the same.
+    -1 lethal on the outline, -2 unknown on it, -3 centre or a corner off the grid.
+    """
+    return footprint_cost_trig(g, fp, x, y, cos(th), sin(th))
+
+
+cdef double footprint_cost_trig(const Grid* g, const Footprint* fp, double x, double y,
+                                double cos_th, double sin_th) noexcept nogil:
+    """footprint_cost_c with the heading's cos and sin given. Each corner is mapped once (the
+    original maps it for both of its edges, with the same result), but an edge's corners are
+    checked in the original's order, so the first failure is the same.
     """
     cdef int cx, cy, i, j, k = fp.k
     cdef int mx[MAX_CORNERS]
     cdef int my[MAX_CORNERS]
     cdef bint ok[MAX_CORNERS]
-    cdef double cos_th = cos(th), sin_th = sin(th), lc, fc = 0.0, px, py
+    cdef double lc, fc = 0.0, px, py
     if k > MAX_CORNERS:
-        return footprint_cost_edges(g, fp, x, y, th)
+        return footprint_cost_edges(g, fp, x, y, cos_th, sin_th)
     if not world_to_map(g, x, y, &cx, &cy):
         return -3.0
     for i in range(k):
@@ -168,10 +175,10 @@ cdef double footprint_cost_c(const Grid* g, const Footprint* fp, double x, doubl
 
 
 cdef double footprint_cost_edges(const Grid* g, const Footprint* fp, double x, double y,
-                                 double th) noexcept nogil:
-    """footprint_cost_c as the original loops, both corners of each edge mapped per edge."""
+                                 double cos_th, double sin_th) noexcept nogil:
+    """footprint_cost_trig as the original loops, both corners of each edge mapped per edge."""
     cdef int cx, cy, x0, y0, x1, y1, i, j
-    cdef double cos_th = cos(th), sin_th = sin(th), lc, fc = 0.0, px0, py0, px1, py1
+    cdef double lc, fc = 0.0, px0, py0, px1, py1
     if not world_to_map(g, x, y, &cx, &cy):
         return -3.0
     for i in range(fp.k):
@@ -325,6 +332,8 @@ cdef struct Point:
     double x
     double y
     double th
+    double cos_th  # cos(th) and sin(th), as the integration used them
+    double sin_th
     int cell  # my * nx + mx of the centre
 
 
@@ -336,21 +345,33 @@ cdef struct Centres:
     double goal_dist
 
 
-cdef struct Trig:
-    # cos and sin of a rollout's headings: they depend on the start, vth_samp and the step count
-    # only (not on vx_samp), so the forward samples of one vth_samp mostly share them
+cdef struct Headings:
+    # a rollout's headings and their cos and sin: they depend on the start, vth_samp and the
+    # step count only (not on vx_samp), so the forward samples of one vth_samp mostly share them
     double vth_samp
     int steps
-    int filled  # valid entries
+    bint full  # th, cos_th, sin_th hold the steps values
     int cap
+    double* th
     double* cos_th
     double* sin_th
+
+
+cdef struct Ramps:
+    # the speed ramps of a call: computeNewVelocity from the start speed by +-acc_x * dt per step
+    # (dt by step count). A sample's speed after step i is its ramp's clamped at its vx_samp: the
+    # ramp only moves towards vx_samp, and a reached vx_samp stays (acc_x * dt >= 0)
+    int cap  # largest step count held (0: none)
+    char* up_full  # per step count: up[s * cap ...] holds its s speeds
+    char* down_full
+    double* up
+    double* down
 
 
 cdef bint rollout_centres(const Grid* g, const Rollout* r, double x, double y, double th,
                           double vx, double vth, double vx_samp, double vth_samp,
                           vector[Point]* pts, Centres* c, double best, bint ties_win,
-                          Trig* tc) noexcept nogil:
+                          Headings* hc, Ramps* sc) noexcept nogil:
     """generate's points, centre cells and distances without the footprint walks. False if the
     trajectory is illegal for a reason found at a centre (off the grid, impossible cell), or if
     it cannot win against ``best`` (< 0: none yet; ``ties_win`` as in finish_points): its cost is
@@ -360,10 +381,16 @@ cdef bint rollout_centres(const Grid* g, const Rollout* r, double x, double y, d
     Legality does not depend on the order in which points are checked, so finding an illegal
     centre before an illegal outline gives the same verdict (the cost *code* may differ, -2
     instead of -1: only :func:`create_trajectories` uses this, and it reads only ``cost >= 0``).
+
+    ``hc`` and ``sc`` (NULL: none) hold headings and speed ramps of earlier rollouts; both are
+    computed by generate's own recurrences, so reading them gives the same numbers.
     """
-    cdef double vmag = fabs(vx_samp), a, b, dt, cell, cs, sn
+    cdef double vmag = fabs(vx_samp), a, b, dt, cs, sn
     cdef double x_i = x, y_i = y, th_i = th, vx_i = vx, vth_i = vth
-    cdef int num_steps, i, cx, cy, n
+    cdef double* ramp = NULL
+    cdef char* full
+    cdef bint up
+    cdef int num_steps, i
     a = (vmag * r.sim_time) / r.sim_granularity
     b = fabs(vth_samp) / r.angular_sim_granularity
     num_steps = <int>((a if a > b else b) + 0.5)
@@ -372,57 +399,120 @@ cdef bint rollout_centres(const Grid* g, const Rollout* r, double x, double y, d
     dt = r.sim_time / num_steps
     if <int>pts.size() < num_steps:
         pts.resize(num_steps)
-    if tc != NULL and (tc.steps != num_steps or tc.vth_samp != vth_samp):
-        tc.steps = num_steps
-        tc.vth_samp = vth_samp
-        tc.filled = 0
-    if tc != NULL and num_steps > tc.cap:
-        tc = NULL
+    if hc != NULL and num_steps > hc.cap:
+        hc = NULL
+    if hc != NULL and (hc.steps != num_steps or hc.vth_samp != vth_samp):
+        hc.steps = num_steps
+        hc.vth_samp = vth_samp
+        hc.full = False
+    if sc != NULL and not (num_steps <= sc.cap and r.acc_x * dt >= 0):
+        sc = NULL
+    up = vx_samp - vx >= 0  # computeNewVelocity's first test, at the start speed
+    if sc != NULL:
+        ramp = &(sc.up if up else sc.down)[num_steps * sc.cap]
     c.n = num_steps
     c.occ = 0.0
-    for i in range(num_steps):  # the poses first: cheap, and the last one decides most samples
-        pts[0][i].x = x_i
-        pts[0][i].y = y_i
-        pts[0][i].th = th_i
-        vx_i = new_velocity(vx_samp, vx_i, r.acc_x, dt)
-        vth_i = new_velocity(vth_samp, vth_i, r.acc_th, dt)
-        if tc != NULL and i < tc.filled:
-            cs = tc.cos_th[i]
-            sn = tc.sin_th[i]
-        else:
+    if hc == NULL or sc == NULL:  # no caches: the poses first, then the centres
+        for i in range(num_steps):
+            vx_i = new_velocity(vx_samp, vx_i, r.acc_x, dt)
+            vth_i = new_velocity(vth_samp, vth_i, r.acc_th, dt)
             cs = cos(th_i)
             sn = sin(th_i)
-            if tc != NULL:
-                tc.cos_th[i] = cs
-                tc.sin_th[i] = sn
-                tc.filled = i + 1
-        x_i = x_i + (vx_i * cs) * dt
-        y_i = y_i + (vx_i * sn) * dt
-        th_i = th_i + vth_i * dt
-    # the cost's distance terms are the last point's, and its centre cost is part of occ: a
-    # lower bound of the cost before any other cell is read
-    if not world_to_map(g, pts[0][num_steps - 1].x, pts[0][num_steps - 1].y, &cx, &cy):
+            _put(pts, i, x_i, y_i, th_i, cs, sn)
+            x_i = x_i + (vx_i * cs) * dt
+            y_i = y_i + (vx_i * sn) * dt
+            th_i = th_i + vth_i * dt
+        if not _end_may_win(g, r, c, pts[0][num_steps - 1].x, pts[0][num_steps - 1].y, best,
+                            ties_win):
+            return False
+        for i in range(num_steps):
+            if not _centre_passes(g, r, c, pts, i, best, ties_win):
+                return False
+        return True
+    if not hc.full:  # generate's heading recurrence
+        for i in range(num_steps):
+            hc.th[i] = th_i
+            hc.cos_th[i] = cos(th_i)
+            hc.sin_th[i] = sin(th_i)
+            if vth_i != vth_samp or r.acc_th * dt < 0:  # (a reached target stays)
+                vth_i = new_velocity(vth_samp, vth_i, r.acc_th, dt)
+            th_i = th_i + vth_i * dt
+        hc.full = True
+    full = &(sc.up_full if up else sc.down_full)[num_steps]
+    if not full[0]:  # and the speed ramp
+        a = r.acc_x * dt
+        for i in range(num_steps):
+            vx_i = vx_i + a if up else vx_i - a
+            ramp[i] = vx_i
+        full[0] = True
+    x_i = x
+    y_i = y
+    for i in range(num_steps - 1):  # the last pose alone decides most samples
+        vx_i = _clamp(ramp[i], vx_samp, up)
+        x_i = x_i + (vx_i * hc.cos_th[i]) * dt
+        y_i = y_i + (vx_i * hc.sin_th[i]) * dt
+    if not _end_may_win(g, r, c, x_i, y_i, best, ties_win):
+        return False
+    x_i = x
+    y_i = y
+    for i in range(num_steps):  # the same positions again, now kept
+        _put(pts, i, x_i, y_i, hc.th[i], hc.cos_th[i], hc.sin_th[i])
+        if not _centre_passes(g, r, c, pts, i, best, ties_win):
+            return False
+        vx_i = _clamp(ramp[i], vx_samp, up)
+        x_i = x_i + (vx_i * hc.cos_th[i]) * dt
+        y_i = y_i + (vx_i * hc.sin_th[i]) * dt
+    return True
+
+
+cdef inline double _clamp(double ramp, double vg, bint up) noexcept nogil:
+    """computeNewVelocity's speed on a ramp towards ``vg`` (its comparisons, its values)."""
+    if up:
+        return vg if vg < ramp else ramp
+    return vg if vg > ramp else ramp
+
+
+cdef inline void _put(vector[Point]* pts, int i, double x, double y, double th, double cs,
+                      double sn) noexcept nogil:
+    cdef Point* p = &pts[0][i]
+    p.x = x
+    p.y = y
+    p.th = th
+    p.cos_th = cs
+    p.sin_th = sn
+
+
+cdef inline bint _end_may_win(const Grid* g, const Rollout* r, Centres* c, double x, double y,
+                              double best, bint ties_win) noexcept nogil:
+    """The cost's distance terms are the last point's, and its centre cost is part of occ: a
+    lower bound of the cost before any other cell is read. False if the last point is off the
+    grid or impossible, or if the bound loses against ``best``."""
+    cdef int cx, cy, n
+    if not world_to_map(g, x, y, &cx, &cy):
         return False
     n = cy * g.nx + cx
     c.path_dist = g.path[n]
     c.goal_dist = g.goal[n]
     if r.impossible <= c.goal_dist or r.impossible <= c.path_dist:
         return False
-    if best >= 0 and _loses(centres_cost(r, c, g.cost[n]), best, ties_win):
+    return not (best >= 0 and _loses(centres_cost(r, c, g.cost[n]), best, ties_win))
+
+
+cdef inline bint _centre_passes(const Grid* g, const Rollout* r, Centres* c, vector[Point]* pts,
+                                int i, double best, bint ties_win) noexcept nogil:
+    """Point ``i``'s centre cell: False if off the grid or impossible, or if occ with it loses."""
+    cdef int cx, cy, n
+    cdef double cell
+    if not world_to_map(g, pts[0][i].x, pts[0][i].y, &cx, &cy):
         return False
-    for i in range(num_steps):
-        if not world_to_map(g, pts[0][i].x, pts[0][i].y, &cx, &cy):
+    n = cy * g.nx + cx
+    pts[0][i].cell = n
+    cell = g.cost[n]
+    if cell > c.occ:
+        c.occ = cell
+        if best >= 0 and _loses(r.occdist * c.occ, best, ties_win):
             return False
-        n = cy * g.nx + cx
-        pts[0][i].cell = n
-        cell = g.cost[n]
-        if cell > c.occ:
-            c.occ = cell
-            if best >= 0 and _loses(r.occdist * c.occ, best, ties_win):
-                return False
-        if r.impossible <= g.goal[n] or r.impossible <= g.path[n]:
-            return False
-    return True
+    return not (r.impossible <= g.goal[n] or r.impossible <= g.path[n])
 
 
 cdef inline bint _loses(double lower_bound, double best, bint ties_win) noexcept nogil:
@@ -472,11 +562,12 @@ cdef double finish_points(const Grid* g, const Footprint* fp, const Rollout* r,
 
 cdef inline double _outline(const Grid* g, const Footprint* fp, const vector[Point]* pts, int i,
                             double* first_fc) noexcept nogil:
+    cdef const Point* p = &pts[0][i]
     if i == 0:
         if first_fc[0] != first_fc[0]:
-            first_fc[0] = footprint_cost_c(g, fp, pts[0][0].x, pts[0][0].y, pts[0][0].th)
+            first_fc[0] = footprint_cost_trig(g, fp, p.x, p.y, p.cos_th, p.sin_th)
         return first_fc[0]
-    return footprint_cost_c(g, fp, pts[0][i].x, pts[0][i].y, pts[0][i].th)
+    return footprint_cost_trig(g, fp, p.x, p.y, p.cos_th, p.sin_th)
 
 
 def create_trajectories(const unsigned char[:, ::1] cost, const double[:, ::1] path_dist,
@@ -498,7 +589,8 @@ def create_trajectories(const unsigned char[:, ::1] cost, const double[:, ::1] p
     with the centre costs as a lower bound of occ, it could still beat the best so far, and only
     at points where ``bound`` (an upper bound of the outline cost per cell, e.g. :func:`box_max`
     with a box that holds the footprint, or :func:`inflate`'s) says the outline may be illegal
-    or raise occ. Forward samples of one vtheta share their headings' cos and sin.
+    or raise occ. Forward samples of one vtheta share their headings and their cos and sin,
+    samples of one step count their speed ramps.
 
     Returns:
         ``(xv, thv, cost)`` of the best trajectory; ``cost < 0`` when none is legal.
@@ -512,27 +604,37 @@ def create_trajectories(const unsigned char[:, ::1] cost, const double[:, ::1] p
     cdef double dvx, dvth, vx_samp, vth_samp, lim, heading_dist, x_r, y_r, ahead, c, first_fc
     cdef int i, j, cx, cy, cap
     cdef bint turn
-    cdef vector[Trig] trig
-    cdef vector[double] trig_values
+    cdef vector[Headings] heads
+    cdef vector[double] head_values, speed_values
+    cdef vector[char] speeds_full
+    cdef Ramps speeds
     setup(&g, &fp, &r, cost, path_dist, goal_dist, origin_x, origin_y, resolution, footprint,
           scoring)
     if bound is not None:
         g.bound = &bound[0, 0]
     with nogil:
         # the forward samples' step counts: |vth_samp| stays within the theta window (rounding
-        # aside: a longer rollout goes without the cache)
+        # aside: a longer rollout goes without the caches)
         cap = <int>(max(fabs(min_vel_theta), fabs(max_vel_theta)) / r.angular_sim_granularity
                     + max(fabs(min_vel_x), fabs(max_vel_x)) * r.sim_time / r.sim_granularity) + 2
-        if not 0 < cap <= 100000:  # absurd settings: no cache rather than a huge one
+        if not 0 < cap <= 2000:  # absurd settings: no caches rather than huge ones
             cap = 0
-        trig.resize(vtheta_samples if vtheta_samples > 0 else 0)
-        trig_values.resize(2 * cap * trig.size() + 1)
-        for j in range(<int>trig.size()):
-            trig[j].steps = -1
-            trig[j].filled = 0
-            trig[j].cap = cap
-            trig[j].cos_th = &trig_values[2 * j * cap]
-            trig[j].sin_th = &trig_values[(2 * j + 1) * cap]
+        heads.resize(vtheta_samples if vtheta_samples > 0 else 0)
+        head_values.resize(3 * cap * heads.size() + 1)
+        for j in range(<int>heads.size()):
+            heads[j].steps = -1
+            heads[j].full = False
+            heads[j].cap = cap
+            heads[j].th = &head_values[3 * j * cap]
+            heads[j].cos_th = &head_values[(3 * j + 1) * cap]
+            heads[j].sin_th = &head_values[(3 * j + 2) * cap]
+        speeds.cap = cap if cap <= 256 else 0  # 2 * (cap + 1) * cap values
+        speed_values.resize(2 * (speeds.cap + 1) * speeds.cap + 1)
+        speeds_full.resize(2 * (speeds.cap + 1))
+        speeds.up = &speed_values[0]
+        speeds.down = &speed_values[(speeds.cap + 1) * speeds.cap]
+        speeds.up_full = &speeds_full[0]
+        speeds.down_full = &speeds_full[speeds.cap + 1]
         first_fc = NAN
         dvx = (max_vel_x - min_vel_x) / (vx_samples - 1)
         dvth = (max_vel_theta - min_vel_theta) / (vtheta_samples - 1)
@@ -548,7 +650,7 @@ def create_trajectories(const unsigned char[:, ::1] cost, const double[:, ::1] p
                         generate(&g, &fp, &r, x, y, th, vx, vth, vx_samp, vth_samp, &comp)
                         c = comp.cost
                     elif not rollout_centres(&g, &r, x, y, th, vx, vth, vx_samp, vth_samp, &pts,
-                                             &cen, best.cost, False, &trig[j]):
+                                             &cen, best.cost, False, &heads[j], &speeds):
                         c = COST_COLLISION
                     elif best.cost >= 0 and not centres_cost(&r, &cen, cen.occ) < best.cost:
                         c = NOT_CHOSEN  # its cost is at least this bound
@@ -572,7 +674,8 @@ def create_trajectories(const unsigned char[:, ::1] cost, const double[:, ::1] p
                 generate(&g, &fp, &r, x, y, th, vx, vth, 0.0, lim, &comp)
                 c = comp.cost
             elif not rollout_centres(&g, &r, x, y, th, vx, vth, 0.0, lim, &pts, &cen, best.cost,
-                                     True, NULL):
+                                     True, &heads[i + 1 if i + 1 < vtheta_samples else 0]
+                                     if heads.size() > 0 else NULL, &speeds):  # the forward sample of this vth_samp came first
                 c = COST_COLLISION
             else:
                 comp.end_x = pts[cen.n - 1].x

@@ -181,6 +181,35 @@ def test_fast_sampling_gives_the_exact_choice_at_full_resolution(seed):
 
 
 @pytest.mark.parametrize("seed", range(30))
+def test_fast_sampling_gives_the_exact_choice_under_any_dynamics(seed):
+    # the fast path shares headings and speed ramps between samples: random accelerations,
+    # horizons, granularities, start speeds on either side of the window (ramps up and down)
+    rng = np.random.default_rng(700 + seed)
+    costmap, pose = scene(seed, CFG, n_points=int(rng.integers(0, 80)))
+    planner = TrajectoryPlanner(CFG)
+    planner.set_plan(straight_plan(pose, pose.yaw + rng.uniform(-3, 3)))
+    window, _ = planner._transformed_plan(pose, costmap)
+    assert window is not None
+    planner._update_grids(pose, window, costmap)
+    for _ in range(4):
+        scoring = (float(rng.choice([0.0, 0.05, rng.uniform(0.01, 3.0)])), float(rng.uniform(0.1, 5.0)),
+                   float(rng.uniform(0.3, 3.0)), float(rng.uniform(0.01, 0.1)),
+                   float(rng.uniform(0.01, 0.1)), *planner._scoring(costmap)[5:])
+        grids = (costmap.cost, planner.path_dist, planner.goal_dist, costmap.origin_x,
+                 costmap.origin_y, costmap.resolution, costmap.footprint, scoring)
+        vx, vth = float(rng.uniform(-0.2, 0.6)), float(rng.uniform(-1.5, 1.5))
+        lo_x = float(rng.uniform(0.0, 0.4))
+        lo_th = float(rng.uniform(-2.0, 0.5))
+        args = (pose.x, pose.y, pose.yaw, vx, vth, lo_x, lo_x + float(rng.uniform(0.0, 0.3)), lo_th,
+                lo_th + float(rng.uniform(0.1, 2.5)), int(rng.integers(2, 25)),
+                int(rng.integers(2, 25)), float(rng.uniform(0.0, 1.0)), 0.325,
+                *(bool(f) for f in rng.random(3) < (0.15, 0.2, 0.2)))
+        exact = _rollout.create_trajectories(*grids, *args, exact=True)
+        assert _rollout.create_trajectories(*grids, *args, costmap.outline_bound) == exact
+        assert _rollout.create_trajectories(*grids, *args) == exact
+
+
+@pytest.mark.parametrize("seed", range(30))
 def test_compiled_plan_seeds_equal_the_numpy_densify(seed):
     rng = np.random.default_rng(seed)
     costmap = LocalCostmap(CFG)
