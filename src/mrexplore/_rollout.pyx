@@ -368,51 +368,122 @@ cdef struct Ramps:
     double* down
 
 
-cdef bint rollout_centres(const Grid* g, const Rollout* r, double x, double y, double th,
-                          double vx, double vth, double vx_samp, double vth_samp,
-                          vector[Point]* pts, Centres* c, double best, bint ties_win,
-                          Headings* hc, Ramps* sc) noexcept nogil:
-    """generate's points, centre cells and distances without the footprint walks. False if the
-    trajectory is illegal for a reason found at a centre (off the grid, impossible cell), or if
-    it cannot win against ``best`` (< 0: none yet; ``ties_win`` as in finish_points): its cost is
-    at least ``occdist * occ`` (the distance terms are >= 0 and rounding is monotone), and occ
-    only grows along the rollout.
+cdef struct Prep:
+    # one sample's rollout set-up: its step count and dt, and its cached sequences (NULL: none)
+    double vx_samp
+    double vth_samp
+    int n
+    double dt
+    Headings* hc
+    const double* ramp
+    bint up
+    double end_x  # its last pose, once last_poses ran (cached samples only)
+    double end_y
 
-    Legality does not depend on the order in which points are checked, so finding an illegal
-    centre before an illegal outline gives the same verdict (the cost *code* may differ, -2
-    instead of -1: only :func:`create_trajectories` uses this, and it reads only ``cost >= 0``).
 
-    ``hc`` and ``sc`` (NULL: none) hold headings and speed ramps of earlier rollouts; both are
-    computed by generate's own recurrences, so reading them gives the same numbers.
-    """
-    cdef double vmag = fabs(vx_samp), a, b, dt, cs, sn
-    cdef double x_i = x, y_i = y, th_i = th, vx_i = vx, vth_i = vth
-    cdef double* ramp = NULL
-    cdef char* full
-    cdef bint up
+cdef void prepare(const Rollout* r, double th, double vx, double vth, double vx_samp,
+                  double vth_samp, Headings* hc, Ramps* sc, Prep* p) noexcept nogil:
+    """generate's step count and dt for a sample, with its headings and speed ramp filled in
+    the caches by generate's own recurrences (``p.hc`` / ``p.ramp`` NULL where there is none)."""
+    cdef double vmag = fabs(vx_samp), a, b, dt, th_i = th, vth_i = vth, vx_i = vx
     cdef int num_steps, i
+    cdef char* full
+    cdef double* ramp
     a = (vmag * r.sim_time) / r.sim_granularity
     b = fabs(vth_samp) / r.angular_sim_granularity
     num_steps = <int>((a if a > b else b) + 0.5)
     if num_steps == 0:
         num_steps = 1
     dt = r.sim_time / num_steps
-    if <int>pts.size() < num_steps:
-        pts.resize(num_steps)
-    if hc != NULL and num_steps > hc.cap:
-        hc = NULL
-    if hc != NULL and (hc.steps != num_steps or hc.vth_samp != vth_samp):
+    p.vx_samp = vx_samp
+    p.vth_samp = vth_samp
+    p.n = num_steps
+    p.dt = dt
+    p.up = vx_samp - vx >= 0  # computeNewVelocity's first test, at the start speed
+    p.hc = NULL
+    p.ramp = NULL
+    if hc == NULL or sc == NULL or num_steps > hc.cap or not (num_steps <= sc.cap
+                                                              and r.acc_x * dt >= 0):
+        return
+    if hc.steps != num_steps or hc.vth_samp != vth_samp:
         hc.steps = num_steps
         hc.vth_samp = vth_samp
         hc.full = False
-    if sc != NULL and not (num_steps <= sc.cap and r.acc_x * dt >= 0):
-        sc = NULL
-    up = vx_samp - vx >= 0  # computeNewVelocity's first test, at the start speed
-    if sc != NULL:
-        ramp = &(sc.up if up else sc.down)[num_steps * sc.cap]
+    if not hc.full:  # generate's heading recurrence
+        for i in range(num_steps):
+            hc.th[i] = th_i
+            hc.cos_th[i] = cos(th_i)
+            hc.sin_th[i] = sin(th_i)
+            if vth_i != vth_samp or r.acc_th * dt < 0:  # (a reached target stays)
+                vth_i = new_velocity(vth_samp, vth_i, r.acc_th, dt)
+            th_i = th_i + vth_i * dt
+        hc.full = True
+    ramp = &(sc.up if p.up else sc.down)[num_steps * sc.cap]
+    full = &(sc.up_full if p.up else sc.down_full)[num_steps]
+    if not full[0]:  # and the speed ramp
+        a = r.acc_x * dt
+        for i in range(num_steps):
+            vx_i = vx_i + a if p.up else vx_i - a
+            ramp[i] = vx_i
+        full[0] = True
+    p.hc = hc
+    p.ramp = ramp
+
+
+cdef void last_poses(double x, double y, Prep* p, Prep* q) noexcept nogil:
+    """The last poses of two prepared, cached samples (``q`` NULL: one), in generate's
+    arithmetic; two at once so that their dependent additions overlap."""
+    cdef double ax = x, ay = y, bx = x, by = y, va, vb
+    cdef int i, k = p.n - 1
+    if q != NULL and q.n - 1 < k:
+        k = q.n - 1
+    if q != NULL:
+        for i in range(k):
+            va = _clamp(p.ramp[i], p.vx_samp, p.up)
+            vb = _clamp(q.ramp[i], q.vx_samp, q.up)
+            ax = ax + (va * p.hc.cos_th[i]) * p.dt
+            ay = ay + (va * p.hc.sin_th[i]) * p.dt
+            bx = bx + (vb * q.hc.cos_th[i]) * q.dt
+            by = by + (vb * q.hc.sin_th[i]) * q.dt
+        for i in range(k, q.n - 1):
+            vb = _clamp(q.ramp[i], q.vx_samp, q.up)
+            bx = bx + (vb * q.hc.cos_th[i]) * q.dt
+            by = by + (vb * q.hc.sin_th[i]) * q.dt
+        q.end_x = bx
+        q.end_y = by
+    else:
+        k = 0
+    for i in range(k, p.n - 1):
+        va = _clamp(p.ramp[i], p.vx_samp, p.up)
+        ax = ax + (va * p.hc.cos_th[i]) * p.dt
+        ay = ay + (va * p.hc.sin_th[i]) * p.dt
+    p.end_x = ax
+    p.end_y = ay
+
+
+cdef bint rollout_centres(const Grid* g, const Rollout* r, double x, double y, double th,
+                          double vx, double vth, const Prep* p, vector[Point]* pts, Centres* c,
+                          double best, bint ties_win) noexcept nogil:
+    """generate's points, centre cells and distances without the footprint walks, for a
+    prepared sample (a cached one after :func:`last_poses`). False if the trajectory is illegal
+    for a reason found at a centre (off the grid, impossible cell), or if it cannot win against
+    ``best`` (< 0: none yet; ``ties_win`` as in finish_points): its cost is at least
+    ``occdist * occ`` (the distance terms are >= 0 and rounding is monotone), and occ only grows
+    along the rollout.
+
+    Legality does not depend on the order in which points are checked, so finding an illegal
+    centre before an illegal outline gives the same verdict (the cost *code* may differ, -2
+    instead of -1: only :func:`create_trajectories` uses this, and it reads only ``cost >= 0``).
+    """
+    cdef double dt = p.dt, cs, sn, vx_samp = p.vx_samp, vth_samp = p.vth_samp
+    cdef double x_i = x, y_i = y, th_i = th, vx_i = vx, vth_i = vth
+    cdef int num_steps = p.n, i
+    cdef const Headings* hc = p.hc
+    if <int>pts.size() < num_steps:
+        pts.resize(num_steps)
     c.n = num_steps
     c.occ = 0.0
-    if hc == NULL or sc == NULL:  # no caches: the poses first, then the centres
+    if hc == NULL:  # no caches: the poses first, then the centres
         for i in range(num_steps):
             vx_i = new_velocity(vx_samp, vx_i, r.acc_x, dt)
             vth_i = new_velocity(vth_samp, vth_i, r.acc_th, dt)
@@ -429,37 +500,14 @@ cdef bint rollout_centres(const Grid* g, const Rollout* r, double x, double y, d
             if not _centre_passes(g, r, c, pts, i, best, ties_win):
                 return False
         return True
-    if not hc.full:  # generate's heading recurrence
-        for i in range(num_steps):
-            hc.th[i] = th_i
-            hc.cos_th[i] = cos(th_i)
-            hc.sin_th[i] = sin(th_i)
-            if vth_i != vth_samp or r.acc_th * dt < 0:  # (a reached target stays)
-                vth_i = new_velocity(vth_samp, vth_i, r.acc_th, dt)
-            th_i = th_i + vth_i * dt
-        hc.full = True
-    full = &(sc.up_full if up else sc.down_full)[num_steps]
-    if not full[0]:  # and the speed ramp
-        a = r.acc_x * dt
-        for i in range(num_steps):
-            vx_i = vx_i + a if up else vx_i - a
-            ramp[i] = vx_i
-        full[0] = True
-    x_i = x
-    y_i = y
-    for i in range(num_steps - 1):  # the last pose alone decides most samples
-        vx_i = _clamp(ramp[i], vx_samp, up)
-        x_i = x_i + (vx_i * hc.cos_th[i]) * dt
-        y_i = y_i + (vx_i * hc.sin_th[i]) * dt
-    if not _end_may_win(g, r, c, x_i, y_i, best, ties_win):
+    # the last pose alone decides most samples; the rest are integrated again, points kept
+    if not _end_may_win(g, r, c, p.end_x, p.end_y, best, ties_win):
         return False
-    x_i = x
-    y_i = y
-    for i in range(num_steps):  # the same positions again, now kept
+    for i in range(num_steps):
         _put(pts, i, x_i, y_i, hc.th[i], hc.cos_th[i], hc.sin_th[i])
         if not _centre_passes(g, r, c, pts, i, best, ties_win):
             return False
-        vx_i = _clamp(ramp[i], vx_samp, up)
+        vx_i = _clamp(p.ramp[i], vx_samp, p.up)
         x_i = x_i + (vx_i * hc.cos_th[i]) * dt
         y_i = y_i + (vx_i * hc.sin_th[i]) * dt
     return True
@@ -608,6 +656,9 @@ def create_trajectories(const unsigned char[:, ::1] cost, const double[:, ::1] p
     cdef vector[double] head_values, speed_values
     cdef vector[char] speeds_full
     cdef Ramps speeds
+    cdef Prep now, then
+    cdef bint paired
+    cdef vector[double] vth_fwd
     setup(&g, &fp, &r, cost, path_dist, goal_dist, origin_x, origin_y, resolution, footprint,
           scoring)
     if bound is not None:
@@ -642,26 +693,43 @@ def create_trajectories(const unsigned char[:, ::1] cost, const double[:, ::1] p
         best.cost = -1.0
         best.xv = 0.0
         best.thv = 0.0
+        # the theta samples of the forward loop: 0 first, then min_vel_theta upwards
+        # (accumulated like the original)
+        vth_fwd.resize(vtheta_samples if vtheta_samples > 0 else 0)
+        vth_samp = 0.0
+        for j in range(vtheta_samples):
+            vth_fwd[j] = vth_samp
+            vth_samp = min_vel_theta if j == 0 else vth_samp + dvth
         if not escaping:
             for i in range(vx_samples):
-                vth_samp = 0.0
                 for j in range(vtheta_samples):
+                    vth_samp = vth_fwd[j]
                     if exact:
                         generate(&g, &fp, &r, x, y, th, vx, vth, vx_samp, vth_samp, &comp)
                         c = comp.cost
-                    elif not rollout_centres(&g, &r, x, y, th, vx, vth, vx_samp, vth_samp, &pts,
-                                             &cen, best.cost, False, &heads[j], &speeds):
-                        c = COST_COLLISION
-                    elif best.cost >= 0 and not centres_cost(&r, &cen, cen.occ) < best.cost:
-                        c = NOT_CHOSEN  # its cost is at least this bound
                     else:
-                        c = finish_points(&g, &fp, &r, &pts, &cen, &first_fc, best.cost, False)
+                        if j % 2 == 0:  # set up this sample and the next, last poses together
+                            prepare(&r, th, vx, vth, vx_samp, vth_samp, &heads[j], &speeds, &now)
+                            if j + 1 < vtheta_samples:
+                                prepare(&r, th, vx, vth, vx_samp, vth_fwd[j + 1], &heads[j + 1],
+                                        &speeds, &then)
+                            paired = j + 1 < vtheta_samples and then.hc != NULL
+                            if now.hc != NULL:
+                                last_poses(x, y, &now, &then if paired else NULL)
+                            elif paired:
+                                last_poses(x, y, &then, NULL)
+                        if not rollout_centres(&g, &r, x, y, th, vx, vth,
+                                               &now if j % 2 == 0 else &then, &pts, &cen,
+                                               best.cost, False):
+                            c = COST_COLLISION
+                        elif best.cost >= 0 and not centres_cost(&r, &cen, cen.occ) < best.cost:
+                            c = NOT_CHOSEN  # its cost is at least this bound
+                        else:
+                            c = finish_points(&g, &fp, &r, &pts, &cen, &first_fc, best.cost, False)
                     if c >= 0 and (c < best.cost or best.cost < 0):
                         best.cost = c
                         best.xv = vx_samp
                         best.thv = vth_samp
-                    # theta 0 first, then min_vel_theta upwards (accumulated like the original)
-                    vth_samp = min_vel_theta if j == 0 else vth_samp + dvth
                 vx_samp += dvx
         vth_samp = min_vel_theta
         heading_dist = DBL_MAX_
@@ -673,15 +741,20 @@ def create_trajectories(const unsigned char[:, ::1] cost, const double[:, ::1] p
             if exact:
                 generate(&g, &fp, &r, x, y, th, vx, vth, 0.0, lim, &comp)
                 c = comp.cost
-            elif not rollout_centres(&g, &r, x, y, th, vx, vth, 0.0, lim, &pts, &cen, best.cost,
-                                     True, &heads[i + 1 if i + 1 < vtheta_samples else 0]
-                                     if heads.size() > 0 else NULL, &speeds):  # the forward sample of this vth_samp came first
-                c = COST_COLLISION
             else:
-                comp.end_x = pts[cen.n - 1].x
-                comp.end_y = pts[cen.n - 1].y
-                comp.end_th = pts[cen.n - 1].th
-                c = 0.0  # decided below, after the rules that do not need the cost
+                # the forward sample of this vth_samp came first: its headings may serve
+                prepare(&r, th, vx, vth, 0.0, lim, &heads[i + 1 if i + 1 < vtheta_samples else 0]
+                        if heads.size() > 0 else NULL, &speeds, &now)
+                if now.hc != NULL:
+                    last_poses(x, y, &now, NULL)
+                if not rollout_centres(&g, &r, x, y, th, vx, vth, &now, &pts, &cen, best.cost,
+                                       True):
+                    c = COST_COLLISION
+                else:
+                    comp.end_x = pts[cen.n - 1].x
+                    comp.end_y = pts[cen.n - 1].y
+                    comp.end_th = pts[cen.n - 1].th
+                    c = 0.0  # decided below, after the rules that do not need the cost
             # best.yv != 0 never holds for a non-holonomic robot
             if c >= 0 and (vth_samp > dvth or vth_samp < -1 * dvth):
                 x_r = comp.end_x + heading_lookahead * cos(comp.end_th)
