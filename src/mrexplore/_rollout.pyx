@@ -596,6 +596,14 @@ cdef double finish_points(const Grid* g, const Footprint* fp, const Rollout* r,
             b = g.bound[pts[0][i].cell]
             if b < LETHAL and b <= occ:
                 continue
+        if best >= 0 and not (i == 0 and first_fc[0] == first_fc[0]):
+            # the corners are cells of the outline: their worst is a lower bound of its cost
+            # (and an illegal corner makes the outline illegal), for 8 lookups instead of a walk
+            fc = corners_cost(g, fp, &pts[0][i])
+            if fc < 0:
+                return COST_COLLISION
+            if fc > occ and _loses(centres_cost(r, c, fc), best, ties_win):
+                return NOT_CHOSEN
         fc = _outline(g, fp, pts, i, first_fc)
         if fc < 0:
             return COST_COLLISION
@@ -606,6 +614,26 @@ cdef double finish_points(const Grid* g, const Footprint* fp, const Rollout* r,
                 if _loses(lo, best, ties_win):
                     return NOT_CHOSEN
     return centres_cost(r, c, occ)
+
+
+cdef double corners_cost(const Grid* g, const Footprint* fp, const Point* p) noexcept nogil:
+    """The worst cell under the outline's corners at point ``p`` (< 0: a corner off the grid,
+    lethal or unknown, which footprint_cost_trig also finds illegal)."""
+    cdef int i, mx, my
+    cdef double worst = 0.0, px, py, pc
+    if not world_to_map(g, p.x, p.y, &mx, &my):
+        return -3.0
+    for i in range(fp.k):
+        px = p.x + (fp.xy[2 * i] * p.cos_th - fp.xy[2 * i + 1] * p.sin_th)
+        py = p.y + (fp.xy[2 * i] * p.sin_th + fp.xy[2 * i + 1] * p.cos_th)
+        if not world_to_map(g, px, py, &mx, &my):
+            return -3.0
+        pc = point_cost(g, mx, my)
+        if pc < 0:
+            return pc
+        if pc > worst:
+            worst = pc
+    return worst
 
 
 cdef inline double _outline(const Grid* g, const Footprint* fp, const vector[Point]* pts, int i,
