@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -318,6 +319,28 @@ def test_all_busy_robots_are_re_auctioned():
     robot, point = next(iter(goals.items()))
     assert assigner.history[-1][:2] == (0.5, robot)
     assert tuple(point) in {(-1.0, 0.0), (1.0, 0.0)}
+
+
+def test_a_robots_own_copy_under_limited_communication_assigns_only_its_robot():
+    # centrally one robot wins the auction; a losing robot's own copy of the assigner (obs.me,
+    # only its goal is used) must send that robot, or it never moves
+    grid, spec = unknown_square()
+    poses = [(-1.0, 0.0), (1.5, 1.5), (1.5, -1.5)]
+    centroids = np.array([[-1.0, 0.5], [-1.0, -0.5]])
+    idle = [GoalStatus.SUCCEEDED] * 3
+    central = make_assigner()
+    central.tick(observation(0.0, grid, spec, poses, idle), centroids)
+    winner = central.history[-1][1]
+    for me in {0, 1, 2} - {winner}:
+        mine = make_assigner()
+        obs = dataclasses.replace(observation(0.0, grid, spec, poses, idle), me=me,
+                                  heard=(0.0, 0.0, 0.0))
+        goals = mine.tick(obs, centroids)
+        assert mine.history[-1][1] == me and goals[me] in {Point(-1.0, 0.5), Point(-1.0, -0.5)}
+    # the teammates' goals as heard take the place of this copy's (never sent) records
+    heard_goal = dataclasses.replace(obs, goals=(Point(-1.0, 0.5), None, None))
+    np.testing.assert_array_equal(mine._assigned(heard_goal, 0), [-1.0, 0.5])
+    np.testing.assert_array_equal(mine._assigned(heard_goal, 1), [1.5, 1.5])
 
 
 # --------------------------------------------------------------------------------------------

@@ -256,9 +256,19 @@ class Assigner:
         busy, free = self.split(obs)
         discounted = raw
         for i in busy + free:  # the original's order: busy robots first
-            discounted = discount(obs.merged, obs.spec, self.assigned[i], centroids, discounted,
-                                  self.info_radius, self.discount_unit, self.float32_resolution)
+            discounted = discount(obs.merged, obs.spec, self._assigned(obs, i), centroids,
+                                  discounted, self.info_radius, self.discount_unit,
+                                  self.float32_resolution)
         return raw, discounted
+
+    def _assigned(self, obs: Observation, i: int) -> np.ndarray:
+        """Where robot ``i`` was sent. This copy's record, except for a teammate under limited
+        communication (``obs.me``): only robot ``me``'s goals are sent from this copy, so a
+        teammate's is its goal as last heard (its position as heard when it has none)."""
+        if obs.me is None or i == obs.me:
+            return self.assigned[i]
+        goal = obs.goals[i]
+        return np.array((goal.x, goal.y) if goal is not None else (obs.poses[i].x, obs.poses[i].y))
 
     def split(self, obs: Observation) -> tuple[list[int], list[int]]:
         """``(busy, available)`` robot indices: busy if and only if the goal is ACTIVE."""
@@ -271,6 +281,10 @@ class Assigner:
         raw, discounted = self.gains(obs, centroids)
         busy, free = self.split(obs)
         bidders = free if free else busy
+        if obs.me is not None:
+            # robot me's own copy (limited communication): only its own goal is used, so only
+            # it bids; were teammates to win, no copy would ever send its own robot anywhere
+            bidders = [obs.me]
         positions = np.array([(obs.poses[i].x, obs.poses[i].y) for i in bidders])
         extra = {} if free else {"assigned": self.assigned[bidders], "raw_gains": raw}
         table = revenues(positions, centroids, discounted, self.info_multiplier,
