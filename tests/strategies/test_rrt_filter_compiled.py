@@ -15,7 +15,6 @@ import pytest
 
 from mrexplore import _rrt_filter
 from mrexplore.grid import FREE, OCCUPIED, UNKNOWN, GridSpec
-from mrexplore.strategies.rrt import filter as rrt_filter
 from mrexplore.strategies.rrt.filter import STOP_FRACTION, disc_offsets, mean_shift, near_obstacle
 
 
@@ -116,19 +115,6 @@ def test_mean_shift_equals_the_twin(seed):
     assert got[0].dtype == np.float64 and got[1].dtype == np.int64
 
 
-def test_mean_shift_equals_the_numba_kernel():
-    """Transition check: the compiled kernel returns what the numba kernel returned, bit for bit."""
-    rng = np.random.default_rng(2024)
-    for case in range(600):
-        points = np.ascontiguousarray(random_points(rng, case % 5, n_max=400), dtype=float)
-        bandwidth = [0.3, 0.3, 0.1, 0.7][case % 4]
-        max_iter = [300, 0, 1, 2, 300, 5][case % 6]
-        stop = STOP_FRACTION * bandwidth
-        got = _rrt_filter.mean_shift(points, bandwidth, max_iter, stop)
-        want = rrt_filter._mean_shift_nb(points, bandwidth, max_iter, stop)
-        assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1]), case
-
-
 def test_mean_shift_of_one_point_and_of_none():
     centres, counts = mean_shift([[1.5, -2.0]])
     assert centres.tolist() == [[1.5, -2.0]] and counts.tolist() == [1]
@@ -155,17 +141,3 @@ def test_near_obstacle_equals_the_twin(seed):
     got = near_obstacle(grid, spec, points, offsets)
     assert got.dtype == np.bool_ and got.shape == (len(points),)
     assert np.array_equal(got, twin_near_obstacle(grid, spec, points, offsets))
-
-
-def test_near_obstacle_equals_the_numba_kernel():
-    """Transition check: the compiled kernel returns what the numba kernel returned."""
-    rng = np.random.default_rng(7)
-    for case in range(300):
-        grid, spec, points, offsets = random_scene(rng)
-        pts = np.ascontiguousarray(points, dtype=float).reshape(-1, 2)
-        want = np.zeros(len(pts), dtype=bool)
-        rrt_filter._near_obstacle_nb(grid, spec.origin_x, spec.origin_y, spec.resolution, pts,
-                                     offsets, want)
-        got = _rrt_filter.near_obstacle(grid, spec.origin_x, spec.origin_y, spec.resolution, pts,
-                                        offsets)
-        assert np.array_equal(got, want), case

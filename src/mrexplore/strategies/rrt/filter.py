@@ -18,184 +18,16 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
-from mrexplore.grid import OCCUPIED, GridSpec
+from mrexplore import _rrt_filter
+from mrexplore.grid import GridSpec
 from mrexplore.strategies.rrt.assign import information_gain
 
 BANDWIDTH = 0.3  # [m] MeanShift(bandwidth=0.3), hard-coded in filter.py
 MAX_ITER = 300  # scikit-learn default
 STOP_FRACTION = 1e-3  # sklearn: a seed has converged when it moves less than 1e-3 * bandwidth
 MIN_GAIN = 0.2  # [m^2] filter.py: informationGain(map, c, 0.5 * info_radius) < 0.2 -> invalid
-
-
-@numba.njit(cache=True)
-def _buckets(X, radius):
-    """Hash points into a dense grid of square buckets at least ``radius`` wide.
-
-    The bucket side doubles until there are at most ``4 * len(X) + 4096`` buckets, so memory
-    stays O(M) whatever the spread of the points.
-
-    Returns:
-        ``(x0, y0, size, nx, ny, heads, order)``: bucket ``(bx, by) = floor((p - (x0, y0)) /
-        size)``, numbered ``by * nx + bx``, holds ``order[heads[b]:heads[b + 1]]`` (ascending).
-    """
-    m = len(X)
-    x0 = X[:, 0].min()
-    y0 = X[:, 1].min()
-    size = radius * (1.0 + 1e-9)  # 3x3 buckets cover every ball, rounding included
-    nx = int((X[:, 0].max() - x0) / size) + 1
-    ny = int((X[:, 1].max() - y0) / size) + 1
-    while nx * ny > 4 * m + 4096:
-        size *= 2.0
-        nx = int((X[:, 0].max() - x0) / size) + 1
-        ny = int((X[:, 1].max() - y0) / size) + 1
-    cell = np.empty(m, dtype=np.int64)
-    heads = np.zeros(nx * ny + 1, dtype=np.int64)
-    for i in range(m):
-        bx = min(int((X[i, 0] - x0) / size), nx - 1)
-        by = min(int((X[i, 1] - y0) / size), ny - 1)
-        cell[i] = by * nx + bx
-        heads[cell[i] + 1] += 1
-    for c in range(nx * ny):
-        heads[c + 1] += heads[c]
-    fill = heads[:-1].copy()
-    order = np.empty(m, dtype=np.int64)
-    for i in range(m):  # in index order, so every bucket lists ascending indices
-        order[fill[cell[i]]] = i
-        fill[cell[i]] += 1
-    return x0, y0, size, nx, ny, heads, order
-
-
-@numba.njit(cache=True)
-def _ball(X, grid, radius, qx, qy, out):
-    """Indices of the points within ``radius`` (``dx^2 + dy^2 <= radius^2``) of ``(qx, qy)``.
-
-    Writes them in ascending order into ``out`` and returns how many there are.
-    """
-    x0, y0, size, nx, ny, heads, order = grid
-    cx = int(math.floor((qx - x0) / size))
-    cy = int(math.floor((qy - y0) / size))
-    r2 = radius * radius
-    n = 0
-    lo_x = max(cx - 1, 0)
-    hi_x = min(cx + 1, nx - 1)
-    for by in range(max(cy - 1, 0), min(cy + 1, ny - 1) + 1):
-        if lo_x > hi_x:
-            break
-        # the buckets of one row are contiguous in ``order``
-        for k in range(heads[by * nx + lo_x], heads[by * nx + hi_x + 1]):
-            j = order[k]
-            if (X[j, 0] - qx) ** 2 + (X[j, 1] - qy) ** 2 <= r2:
-                out[n] = j
-                n += 1
-    for i in range(1, n):  # insertion sort: balls hold few points
-        v = out[i]
-        k = i - 1
-        while k >= 0 and out[k] > v:
-            out[k + 1] = out[k]
-            k -= 1
-        out[k + 1] = v
-    return n
-
-
-@numba.njit(cache=True)
-def _converge_nb(X, bandwidth, max_iter, stop):
-    """Hill-climb every point of ``X`` as a seed (sklearn ``_mean_shift_single_seed``).
-
-    Returns:
-        ``(means, counts)``: (M, 2) final mean of each seed and (M,) number of points within
-        ``bandwidth`` of its last-but-one position (sklearn's intensity; 0 drops the seed).
-    """
-    grid = _buckets(X, bandwidth)
-    means = np.empty_like(X)
-    counts = np.zeros(len(X), dtype=np.int64)
-    buf = np.empty(len(X), dtype=np.int64)
-    for s in range(len(X)):
-        mx = X[s, 0]
-        my = X[s, 1]
-        completed = 0
-        while True:
-            n = _ball(X, grid, bandwidth, mx, my, buf)
-            if n == 0:
-                break
-            sx = 0.0
-            sy = 0.0
-            for k in range(n):  # sequential sums in index order, as np.mean(axis=0) does
-                sx += X[buf[k], 0]
-                sy += X[buf[k], 1]
-            old_x, old_y = mx, my
-            mx = sx / n
-            my = sy / n
-            if math.sqrt((mx - old_x) ** 2 + (my - old_y) ** 2) < stop or completed == max_iter:
-                break
-            completed += 1
-        means[s, 0] = mx
-        means[s, 1] = my
-        counts[s] = n
-    return means, counts
-
-
-@numba.njit(cache=True)
-def _suppress_nb(centres, bandwidth):
-    """Walk the ranked centres; each kept one removes the later ones within ``bandwidth``."""
-    grid = _buckets(centres, bandwidth)
-    unique = np.ones(len(centres), dtype=np.bool_)
-    buf = np.empty(len(centres), dtype=np.int64)
-    for i in range(len(centres)):
-        if unique[i]:
-            n = _ball(centres, grid, bandwidth, centres[i, 0], centres[i, 1], buf)
-            for k in range(n):
-                unique[buf[k]] = False
-            unique[i] = True
-    return unique
-
-
-@numba.njit(cache=True)
-def _rank_nb(means, counts):
-    """sklearn's centre dictionary, ranked by ``(intensity, centre)`` descending.
-
-    Seeds with intensity 0 are dropped; equal centres collapse to one key whose intensity is the
-    *last* seed's (dict assignment). Done as: order by ``(x, y, seed)``, keep the last of each
-    run of equal centres, reverse (``x, y`` descending), then a stable counting sort by
-    intensity, descending.
-
-    Returns:
-        ``(centres, intensities)``: (k, 2) and (k,) int64.
-    """
-    seeds = np.flatnonzero(counts > 0)
-    order = seeds[np.argsort(means[seeds, 0])]
-    start = 0
-    while start < len(order):  # runs of equal x: insertion sort by (y, seed)
-        end = start + 1
-        while end < len(order) and means[order[end], 0] == means[order[start], 0]:
-            end += 1
-        for i in range(start + 1, end):
-            v = order[i]
-            k = i - 1
-            while k >= start and (means[order[k], 1] > means[v, 1] or (
-                    means[order[k], 1] == means[v, 1] and order[k] > v)):
-                order[k + 1] = order[k]
-                k -= 1
-            order[k + 1] = v
-        start = end
-    keep = np.ones(len(order), dtype=np.bool_)
-    for i in range(len(order) - 1):
-        a, b = order[i], order[i + 1]
-        keep[i] = means[a, 0] != means[b, 0] or means[a, 1] != means[b, 1]
-    unique = order[keep][::-1]
-    top = counts[unique].max() if len(unique) else 0
-    slots = np.zeros(top + 2, dtype=np.int64)
-    for u in unique:
-        slots[top - counts[u] + 1] += 1
-    for c in range(top + 1):
-        slots[c + 1] += slots[c]
-    ranked = np.empty(len(unique), dtype=np.int64)
-    for u in unique:
-        ranked[slots[top - counts[u]]] = u
-        slots[top - counts[u]] += 1
-    return np.ascontiguousarray(means[ranked]), counts[ranked]
 
 
 def mean_shift(points, bandwidth: float = BANDWIDTH, max_iter: int = MAX_ITER):
@@ -207,8 +39,8 @@ def mean_shift(points, bandwidth: float = BANDWIDTH, max_iter: int = MAX_ITER):
     3. walking that ranking, each kept centre suppresses the later ones within ``bandwidth``.
 
     "Within" is ``dx^2 + dy^2 <= bandwidth^2``. Radius queries use a bucket grid of side
-    ``bandwidth`` (compiled), which returns the same neighbour sets as a KD-tree query at a
-    fraction of the cost; an isolated seed costs one query.
+    ``bandwidth`` (compiled ahead of time: :mod:`mrexplore._rrt_filter`), which returns the same
+    neighbour sets as a KD-tree query at a fraction of the cost; an isolated seed costs one query.
 
     Args:
         points: (M, 2) points [m], M >= 1.
@@ -219,16 +51,7 @@ def mean_shift(points, bandwidth: float = BANDWIDTH, max_iter: int = MAX_ITER):
         ``(centres, intensities)``: (k, 2) float64 centres [m] strongest first, (k,) int64 counts.
     """
     X = np.ascontiguousarray(np.asarray(points, dtype=float).reshape(-1, 2))
-    return _mean_shift_nb(X, float(bandwidth), int(max_iter), STOP_FRACTION * bandwidth)
-
-
-@numba.njit(cache=True)
-def _mean_shift_nb(X, bandwidth, max_iter, stop):
-    """:func:`mean_shift` in one compiled call (no boxing between the phases)."""
-    means, counts = _converge_nb(X, bandwidth, max_iter, stop)
-    centres, intensities = _rank_nb(means, counts)
-    unique = _suppress_nb(centres, bandwidth)
-    return centres[unique], intensities[unique]
+    return _rrt_filter.mean_shift(X, float(bandwidth), int(max_iter), STOP_FRACTION * bandwidth)
 
 
 # costmap_common_params.yaml (mrs_env_simulator): the Kobuki octagon, circumradius 0.18 m [m]
@@ -294,23 +117,6 @@ def disc_offsets(resolution: float, margin: float) -> np.ndarray:
     return np.column_stack([di[inside], dj[inside]]).astype(np.int64)
 
 
-@numba.njit(cache=True)
-def _near_obstacle_nb(grid, ox, oy, res, points, offsets, out):
-    rows, cols = grid.shape
-    for k in range(points.shape[0]):
-        r0 = int(math.floor((points[k, 1] - oy) / res))
-        c0 = int(math.floor((points[k, 0] - ox) / res))
-        if r0 < 0 or r0 >= rows or c0 < 0 or c0 >= cols:
-            out[k] = True  # outside the costmap array reads 100
-            continue
-        for m in range(offsets.shape[0]):
-            r = r0 + offsets[m, 0]
-            c = c0 + offsets[m, 1]
-            if 0 <= r < rows and 0 <= c < cols and grid[r, c] == OCCUPIED:
-                out[k] = True
-                break
-
-
 def near_obstacle(grid: np.ndarray, spec: GridSpec, points, offsets: np.ndarray) -> np.ndarray:
     """The costmap test of one robot: is an occupied cell within the margin of each point?
 
@@ -327,10 +133,9 @@ def near_obstacle(grid: np.ndarray, spec: GridSpec, points, offsets: np.ndarray)
         (k,) bool, True where the costmap would read above the threshold.
     """
     pts = np.ascontiguousarray(np.asarray(points, dtype=float).reshape(-1, 2))
-    out = np.zeros(len(pts), dtype=bool)
-    _near_obstacle_nb(np.ascontiguousarray(grid), spec.origin_x, spec.origin_y,
-                      spec.resolution, pts, offsets, out)
-    return out
+    return _rrt_filter.near_obstacle(np.ascontiguousarray(grid, dtype=np.int8), spec.origin_x,
+                                     spec.origin_y, spec.resolution, pts,
+                                     np.ascontiguousarray(offsets, dtype=np.int64))
 
 
 class FrontierFilter:
