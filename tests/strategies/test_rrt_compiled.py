@@ -199,33 +199,12 @@ def discount_counts_py(grid, ox, oy, res, anchor, points, radius, half):
     return counts
 
 
-TWINS = {
-    "python": {"edge_check": edge_check_py, "kd_build": kd_build_py, "nearest": nearest_py,
-               "grow": grow_py, "gain_counts": gain_counts_py,
-               "discount_counts": discount_counts_py},
-    # the former numba kernels, while they exist
-    "numba": {"edge_check": getattr(tree, "_edge_check_nb", None),
-              "kd_build": getattr(tree, "_kd_build", None),
-              "nearest": getattr(tree, "_nearest_nb", None), "grow": getattr(tree, "_grow_nb", None),
-              "gain_counts": getattr(assign, "_gain_counts_nb", None),
-              "discount_counts": getattr(assign, "_discount_counts_nb", None)},
-}
-SIZE = {"python": 1, "numba": 10}  # the compiled twin is fast: test it on more inputs
-
-
-@pytest.fixture(params=list(TWINS))
-def twin(request):
-    if TWINS[request.param]["grow"] is None:
-        pytest.skip("the numba kernels are gone")
-    return TWINS[request.param], SIZE[request.param]
-
-
 # --------------------------------------------------------------------------------------------
 # random scenes
 
 
 def random_scene(rng):
-    """A random int8 grid with a random geometry, and the scale of its extent [m]."""
+    """A random int8 grid and its geometry ``(grid, origin_x [m], origin_y [m], resolution [m])``."""
     res = float(rng.choice([0.05, 0.1, 0.1, 0.25]))
     rows, cols = (int(v) for v in rng.integers(1, 40, 2))
     ox, oy = (float(v) for v in rng.uniform(-3, 3, 2))
@@ -237,10 +216,9 @@ def random_scene(rng):
     return np.ascontiguousarray(grid), ox, oy, res
 
 
-def test_edge_check_matches_its_twins(twin):
-    fns, size = twin
+def test_edge_check_matches_its_twin():
     rng = np.random.default_rng(11)
-    for _ in range(200 * size):
+    for _ in range(600):
         grid, ox, oy, res = random_scene(rng)
         extent = max(grid.shape) * res
         ax, ay = rng.uniform(-0.2, 1.2, 2) * extent + (ox, oy)
@@ -251,16 +229,15 @@ def test_edge_check_matches_its_twins(twin):
         oob = int(rng.choice([100, -1, 0]))
         args = (grid, ox, oy, res, oob, float(ax), float(ay), float(bx), float(by))
         got = _rrt.edge_check(*args)
-        assert got == fns["edge_check"](*args)
+        assert got == edge_check_py(*args)
         code, point = edge_check(grid, GridSpec(grid.shape[0], grid.shape[1], res, ox, oy),
                                  (ax, ay), (bx, by), oob)
         assert got == (code, point[0], point[1])
 
 
-def test_kd_build_and_nearest_match_their_twins(twin):
-    fns, size = twin
+def test_kd_build_and_nearest_match_their_twin():
     rng = np.random.default_rng(12)
-    for _ in range(20 * size):
+    for _ in range(40):
         n = int(rng.integers(1, 400))
         vertices = rng.uniform(-5, 5, (n, 2))
         if rng.random() < 0.5:
@@ -268,7 +245,7 @@ def test_kd_build_and_nearest_match_their_twins(twin):
         leaf = int(rng.choice([1, 2, 8]))
         n_static = int(rng.integers(0, n + 1))
         index = _rrt.kd_build(vertices[:n_static], leaf)
-        expected = fns["kd_build"](vertices[:n_static], leaf)
+        expected = kd_build_py(vertices[:n_static], leaf)
         for got, want in zip(index, expected, strict=True):
             assert got.dtype == want.dtype and np.array_equal(got, want)
         queries = rng.uniform(-6, 6, (20, 2))
@@ -276,7 +253,7 @@ def test_kd_build_and_nearest_match_their_twins(twin):
             queries = np.round(queries, 1)
         for x, y in queries.tolist():
             got = _rrt.nearest(vertices, n_static, n, index, x, y)
-            assert got == fns["nearest"](vertices, n_static, n, index, x, y)
+            assert got == nearest_py(vertices, n_static, n, index, x, y)
 
 
 def run_grow(fn, rng_seed, local, n_iter, eta, scene_rng):
@@ -306,21 +283,19 @@ def run_grow(fn, rng_seed, local, n_iter, eta, scene_rng):
 
 
 @pytest.mark.parametrize("local", [False, True])
-def test_grow_matches_its_twins(twin, local):
-    fns, size = twin
-    for case in range(15 * size):
+def test_grow_matches_its_twin(local):
+    for case in range(40):
         eta = float(np.random.default_rng(case).choice([0.05, 0.3, 1.0, 5.0]))
         got = run_grow(_rrt.grow, case, local, 60, eta, np.random.default_rng(1000 + case))
-        want = run_grow(fns["grow"], case, local, 60, eta, np.random.default_rng(1000 + case))
+        want = run_grow(grow_py, case, local, 60, eta, np.random.default_rng(1000 + case))
         assert got[0] == want[0]
         for a, b in zip(got[1:], want[1:], strict=True):
             assert np.array_equal(a, b)
 
 
-def test_gain_and_discount_counts_match_their_twins(twin):
-    fns, size = twin
+def test_gain_and_discount_counts_match_their_twin():
     rng = np.random.default_rng(13)
-    for _ in range(30 * size):
+    for _ in range(80):
         grid, ox, oy, res = random_scene(rng)
         extent = max(grid.shape) * res
         points = np.ascontiguousarray(rng.uniform(-0.3, 1.3, (int(rng.integers(0, 12)), 2))
@@ -328,9 +303,9 @@ def test_gain_and_discount_counts_match_their_twins(twin):
         radius = float(rng.uniform(0.0, 0.5) * extent)
         half = assign.window_half_width(radius, res, bool(rng.random() < 0.5))
         got = _rrt.gain_counts(grid, ox, oy, res, points, radius, half)
-        want = fns["gain_counts"](grid, ox, oy, res, points, radius, half)
+        want = gain_counts_py(grid, ox, oy, res, points, radius, half)
         assert got.dtype == np.int64 and np.array_equal(got, want)
         anchor = rng.uniform(-0.3, 1.3, 2) * extent + (ox, oy)
         got = _rrt.discount_counts(grid, ox, oy, res, anchor, points, radius, half)
-        want = fns["discount_counts"](grid, ox, oy, res, anchor, points, radius, half)
+        want = discount_counts_py(grid, ox, oy, res, anchor, points, radius, half)
         assert got.dtype == np.int64 and np.array_equal(got, want)

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from scipy import ndimage
 
+from mrexplore import _rrt
 from mrexplore.grid import FREE, OCCUPIED, UNKNOWN, GridSpec, Point, Pose
 from mrexplore.params import ParameterError
 from mrexplore.strategies.base import GoalStatus, Observation, TeamInfo
@@ -33,9 +34,6 @@ from mrexplore.strategies.rrt.tree import (
     FRONTIER,
     OBSTACLE,
     RRTDetector,
-    _edge_check_nb,
-    _kd_build,
-    _nearest_nb,
     edge_check,
     steer,
 )
@@ -127,7 +125,7 @@ def test_compiled_edge_check_matches_the_vectorised_twin():
         b = a + rng.uniform(-0.7, 0.7, 2)
         oob = int(rng.choice([100, -1]))
         code, point = edge_check(grid, spec, a, b, oob)
-        fast = _edge_check_nb(grid, 0.0, 0.0, 0.1, oob, a[0], a[1], b[0], b[1])
+        fast = _rrt.edge_check(grid, 0.0, 0.0, 0.1, oob, a[0], a[1], b[0], b[1])
         assert fast == (code, point[0], point[1])
 
 
@@ -141,10 +139,10 @@ def test_nearest_vertex_agrees_with_a_linear_scan_and_the_last_tie_wins():
         n = int(rng.integers(2, 300))
         vertices = np.round(rng.uniform(0, 5, (n, 2)), 1)  # rounding makes exact ties
         n_static = int(rng.integers(0, n + 1))
-        index = _kd_build(vertices[:n_static], 8) if n_static else (
+        index = _rrt.kd_build(vertices[:n_static], 8) if n_static else (
             np.zeros(1, np.int64), np.zeros((1, 5), np.int64), np.zeros(1))
         for x, y in np.round(rng.uniform(-1, 6, (20, 2)), 1):
-            best, dist = _nearest_nb(vertices, n_static, n, index, x, y)
+            best, dist = _rrt.nearest(vertices, n_static, n, index, x, y)
             d2 = (vertices[:, 0] - x) ** 2 + (vertices[:, 1] - y) ** 2
             # the original: ``if (temp <= min)`` over all vertices, so the last minimum wins
             assert best == np.flatnonzero(d2 == d2.min()).max()

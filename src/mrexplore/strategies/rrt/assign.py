@@ -22,9 +22,9 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
+from mrexplore import _rrt
 from mrexplore.grid import GridSpec, Point
 from mrexplore.strategies.base import GoalStatus, Observation
 
@@ -48,52 +48,6 @@ def window_half_width(radius: float, resolution: float, float32_resolution: bool
     return int(radius / res)
 
 
-@numba.njit(cache=True)
-def _gain_counts_nb(grid, ox, oy, res, points, radius, half):
-    """Unknown cells whose lower-left corner lies within ``radius`` of each point."""
-    counts = np.zeros(points.shape[0], dtype=np.int64)
-    rows, cols = grid.shape
-    for k in range(points.shape[0]):
-        px = points[k, 0]
-        py = points[k, 1]
-        r0 = int(math.floor((py - oy) / res))
-        c0 = int(math.floor((px - ox) / res))
-        total = 0
-        for r in range(max(r0 - half, 0), min(r0 + half, rows - 1) + 1):
-            cy = oy + r * res
-            for c in range(max(c0 - half, 0), min(c0 + half, cols - 1) + 1):
-                if grid[r, c] != -1:
-                    continue
-                cx = ox + c * res
-                if math.sqrt((px - cx) ** 2 + (py - cy) ** 2) <= radius:
-                    total += 1
-        counts[k] = total
-    return counts
-
-
-@numba.njit(cache=True)
-def _discount_counts_nb(grid, ox, oy, res, anchor, points, radius, half):
-    """Per point: unknown cells within ``radius`` (by corner) of both ``anchor`` and the point."""
-    counts = np.zeros(points.shape[0], dtype=np.int64)
-    rows, cols = grid.shape
-    ax = anchor[0]
-    ay = anchor[1]
-    r0 = int(math.floor((ay - oy) / res))
-    c0 = int(math.floor((ax - ox) / res))
-    for r in range(max(r0 - half, 0), min(r0 + half, rows - 1) + 1):
-        cy = oy + r * res
-        for c in range(max(c0 - half, 0), min(c0 + half, cols - 1) + 1):
-            if grid[r, c] != -1:
-                continue
-            cx = ox + c * res
-            if math.sqrt((cx - ax) ** 2 + (cy - ay) ** 2) > radius:
-                continue
-            for k in range(points.shape[0]):
-                if math.sqrt((cx - points[k, 0]) ** 2 + (cy - points[k, 1]) ** 2) <= radius:
-                    counts[k] += 1
-    return counts
-
-
 def information_gain(grid: np.ndarray, spec: GridSpec, points, radius: float,
                      float32_resolution: bool = True) -> np.ndarray:
     """``informationGain``: unknown area within ``radius`` of each point [m^2].
@@ -114,7 +68,7 @@ def information_gain(grid: np.ndarray, spec: GridSpec, points, radius: float,
     """
     pts = np.ascontiguousarray(np.asarray(points, dtype=float).reshape(-1, 2))
     half = window_half_width(radius, spec.resolution, float32_resolution)
-    counts = _gain_counts_nb(np.ascontiguousarray(grid), spec.origin_x, spec.origin_y,
+    counts = _rrt.gain_counts(np.ascontiguousarray(grid, dtype=np.int8), spec.origin_x, spec.origin_y,
                              spec.resolution, pts, float(radius), half)
     return counts * spec.resolution**2
 
@@ -142,9 +96,9 @@ def discount(grid: np.ndarray, spec: GridSpec, assigned_point, centroids, gains,
     """
     pts = np.ascontiguousarray(np.asarray(centroids, dtype=float).reshape(-1, 2))
     half = window_half_width(radius, spec.resolution, float32_resolution)
-    counts = _discount_counts_nb(np.ascontiguousarray(grid), spec.origin_x, spec.origin_y,
-                                 spec.resolution, np.asarray(assigned_point, dtype=float), pts,
-                                 float(radius), half)
+    counts = _rrt.discount_counts(np.ascontiguousarray(grid, dtype=np.int8), spec.origin_x, spec.origin_y,
+                                  spec.resolution, np.ascontiguousarray(assigned_point, dtype=float), pts,
+                                  float(radius), half)
     step = 1.0 if unit == "cell" else spec.resolution**2
     return np.asarray(gains, dtype=float) - counts * step
 

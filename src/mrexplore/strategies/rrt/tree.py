@@ -10,20 +10,22 @@ Grid lookups follow the original ``gridValue``: ``row = floor((y - oy) / res)``,
 ``col = floor((x - ox) / res)``; a point outside the array reads ``oob_value`` (the C++ code has no
 bounds check at all, which is undefined behaviour; see the reference notes, section 3).
 
-The per-iteration loop is compiled with numba. The nearest vertex comes from a KD-tree over the
-older vertices (rebuilt every ``rebuild_every`` inserts) plus a brute-force scan over the newer
-ones, so an iteration costs O(log N + rebuild_every) instead of the original O(N) copy-and-scan,
-with the same answer, ties included. (The KD-tree is compiled too: ``scipy.spatial.cKDTree.query``
-costs about 70 us per call here, more than the ten iterations it would serve.)
+The per-iteration loop is compiled ahead of time (Cython, :mod:`mrexplore._rrt`; its
+``edge_check`` is the compiled twin of :func:`edge_check`). The nearest vertex comes from a
+KD-tree over the older vertices (rebuilt every ``rebuild_every`` inserts) plus a brute-force scan
+over the newer ones, so an iteration costs O(log N + rebuild_every) instead of the original O(N)
+copy-and-scan, with the same answer, ties included. (The KD-tree is compiled too:
+``scipy.spatial.cKDTree.query`` costs about 70 us per call here, more than the ten iterations it
+would serve.)
 """
 
 from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
+from mrexplore import _rrt
 from mrexplore.grid import GridSpec
 
 # Results of ObstacleFree, with the original's codes.
@@ -106,189 +108,8 @@ def edge_check(grid: np.ndarray, spec: GridSpec, a, b, oob_value: int = _OCCUPIE
     return (OBSTACLE if values[k] == _OCCUPIED else FRONTIER), point
 
 
-@numba.njit(cache=True)
-def _value_nb(grid, ox, oy, res, oob, x, y):
-    row = math.floor((y - oy) / res)
-    col = math.floor((x - ox) / res)
-    if row < 0 or row >= grid.shape[0] or col < 0 or col >= grid.shape[1]:
-        return oob
-    return grid[int(row), int(col)]
-
-
-@numba.njit(cache=True)
-def _edge_check_nb(grid, ox, oy, res, oob, ax, ay, bx, by):
-    """Compiled twin of :func:`edge_check`: same samples, same order of float operations."""
-    step = EDGE_STEP_PER_CELL * res
-    dx = bx - ax
-    dy = by - ay
-    d = math.sqrt(dx * dx + dy * dy)
-    n = math.ceil(d / step)
-    for k in range(1, n + 1):
-        t = 1.0 if k == n else min(k * step / d, 1.0)
-        x = ax + t * dx
-        y = ay + t * dy
-        v = _value_nb(grid, ox, oy, res, oob, x, y)
-        if v == _OCCUPIED:
-            return OBSTACLE, x, y
-        if v == _UNKNOWN:
-            return FRONTIER, x, y
-    return FREE, bx, by
-
-
 _LEAF = 8  # points per KD leaf
 _NO_INDEX = (np.zeros(1, dtype=np.int64), np.zeros((1, 5), dtype=np.int64), np.zeros(1))
-
-
-@numba.njit(cache=True)
-def _select(xy, perm, axis, start, end, k):
-    """Quickselect on rows ``start:end`` of ``xy`` (swapping ``perm`` alike): afterwards row
-    ``k`` holds the k-th smallest ``xy[:, axis]``, no larger value before it, no smaller after."""
-    lo, hi = start, end - 1
-    while lo < hi:
-        pivot = xy[(lo + hi) // 2, axis]
-        i, j = lo, hi
-        while i <= j:
-            while xy[i, axis] < pivot:
-                i += 1
-            while xy[j, axis] > pivot:
-                j -= 1
-            if i <= j:
-                xy[i, 0], xy[j, 0] = xy[j, 0], xy[i, 0]
-                xy[i, 1], xy[j, 1] = xy[j, 1], xy[i, 1]
-                perm[i], perm[j] = perm[j], perm[i]
-                i += 1
-                j -= 1
-        if k <= j:
-            hi = j
-        elif k >= i:
-            lo = i
-        else:
-            return
-
-
-@numba.njit(cache=True)
-def _kd_build(points, leaf):
-    """A static 2-D KD-tree over ``points`` (median splits on the wider axis).
-
-    Returns:
-        ``(perm, nodes, split)``: ``perm`` orders the points by leaf; node ``k`` covers
-        ``perm[nodes[k, 0]:nodes[k, 1]]``, splits on axis ``nodes[k, 2]`` (-1: leaf) at
-        ``split[k]`` into children ``nodes[k, 3]`` (<= split) and ``nodes[k, 4]`` (>= split).
-    """
-    n = len(points)
-    perm = np.arange(n)
-    xy = points.copy()  # kept in perm order, so partitions read memory sequentially
-    cap = 4 * (n // leaf + 1) + 1
-    nodes = np.full((cap, 5), -1, dtype=np.int64)
-    split = np.zeros(cap)
-    stack = np.empty((cap, 3), dtype=np.int64)
-    stack[0] = (0, 0, n)
-    top, count = 1, 1
-    while top > 0:
-        top -= 1
-        node, start, end = stack[top, 0], stack[top, 1], stack[top, 2]
-        nodes[node, 0], nodes[node, 1] = start, end
-        if end - start <= leaf:
-            continue
-        x_lo, x_hi = xy[start:end, 0].min(), xy[start:end, 0].max()
-        y_lo, y_hi = xy[start:end, 1].min(), xy[start:end, 1].max()
-        axis = 0 if x_hi - x_lo >= y_hi - y_lo else 1
-        mid = (start + end) // 2
-        _select(xy, perm, axis, start, end, mid)
-        nodes[node, 2], split[node] = axis, xy[mid, axis]
-        nodes[node, 3], nodes[node, 4] = count, count + 1
-        stack[top] = (count, start, mid)
-        stack[top + 1] = (count + 1, mid, end)
-        top, count = top + 2, count + 2
-    return perm, nodes, split
-
-
-@numba.njit(cache=True)
-def _kd_nearest(points, perm, nodes, split, x, y, best, best_d2):
-    """Improve ``(best, best_d2)`` with the KD-tree; on equal distance the larger index wins."""
-    stack = np.empty(128, dtype=np.int64)
-    bound = np.empty(128)
-    stack[0], bound[0], top = 0, 0.0, 1
-    while top > 0:
-        top -= 1
-        node, lb = stack[top], bound[top]
-        if lb > best_d2:
-            continue
-        axis = nodes[node, 2]
-        if axis < 0:
-            for k in range(nodes[node, 0], nodes[node, 1]):
-                j = perm[k]
-                d2 = (points[j, 0] - x) ** 2 + (points[j, 1] - y) ** 2
-                if d2 < best_d2 or (d2 == best_d2 and j > best):
-                    best, best_d2 = j, d2
-            continue
-        diff = (x if axis == 0 else y) - split[node]
-        near, far = (nodes[node, 3], nodes[node, 4]) if diff < 0 else (nodes[node, 4],
-                                                                        nodes[node, 3])
-        stack[top], bound[top] = far, max(lb, diff * diff)
-        stack[top + 1], bound[top + 1] = near, lb
-        top += 2
-    return best, best_d2
-
-
-@numba.njit(cache=True)
-def _nearest_nb(vertices, n_static, n, index, x, y):
-    """Nearest vertex: KD-tree over ``[0, n_static)``, then a scan of ``[n_static, n)``.
-
-    Ties go to the later vertex, as in the original's linear scan (``<=``).
-    """
-    best, best_d2 = -1, np.inf
-    if n_static > 0:
-        best, best_d2 = _kd_nearest(vertices, index[0], index[1], index[2], x, y, best,
-                                    best_d2)
-    for j in range(n_static, n):
-        d2 = (vertices[j, 0] - x) ** 2 + (vertices[j, 1] - y) ** 2
-        if d2 <= best_d2:
-            best, best_d2 = j, d2
-    return best, math.sqrt(best_d2)
-
-
-@numba.njit(cache=True)
-def _grow_nb(vertices, parents, n, n_static, index, samples, grid, geo, oob, eta, local, home,
-             detections, detected_at):
-    """Run one RRT iteration per sample; see :meth:`RRTDetector.run` for the meaning.
-
-    ``detected_at[k]`` receives the iteration (sample index) of detection ``k``.
-
-    Returns:
-        ``(n, n_static, n_detections)`` after the iterations.
-    """
-    ox, oy, res = geo[0], geo[1], geo[2]
-    n_det = 0
-    for s in range(samples.shape[0]):
-        xr = samples[s, 0]
-        yr = samples[s, 1]
-        near, d = _nearest_nb(vertices, n_static, n, index, xr, yr)
-        nx = vertices[near, 0]
-        ny = vertices[near, 1]
-        if d <= eta:
-            wx, wy = xr, yr
-        else:
-            wx = nx + (eta / d) * (xr - nx)
-            wy = ny + (eta / d) * (yr - ny)
-        code, px, py = _edge_check_nb(grid, ox, oy, res, oob, nx, ny, wx, wy)
-        if code == FRONTIER:
-            detections[n_det, 0] = px
-            detections[n_det, 1] = py
-            detected_at[n_det] = s
-            n_det += 1
-            if local:  # clear the tree and restart at the robot
-                vertices[0, 0] = home[0]
-                vertices[0, 1] = home[1]
-                parents[0] = -1
-                n = 1
-                n_static = 0
-        elif code == FREE:
-            vertices[n, 0] = px
-            vertices[n, 1] = py
-            parents[n] = near
-            n += 1
-    return n, n_static, n_det
 
 
 class RRTDetector:
@@ -365,9 +186,9 @@ class RRTDetector:
         if self._geo_of is not spec:
             self._geo = np.array([spec.origin_x, spec.origin_y, spec.resolution])
             self._geo_of = spec
-        n, n_static, n_det = _grow_nb(
+        n, n_static, n_det = _rrt.grow(
             self._vertices, self._parents, self._n, self._n_static, self._index, samples,
-            np.ascontiguousarray(grid), self._geo, int(oob_value), self.eta, self.local,
+            np.ascontiguousarray(grid, dtype=np.int8), self._geo, int(oob_value), self.eta, self.local,
             np.array(home, dtype=float), detections, detected_at,
         )
         self.detected_at = detected_at[:n_det]
@@ -376,7 +197,7 @@ class RRTDetector:
         self._n, self._n_static = int(n), int(n_static)
         self.iterations += n_iter
         if self._n - self._n_static >= self.rebuild_every:
-            self._index = _kd_build(self._vertices[: self._n], _LEAF)
+            self._index = _rrt.kd_build(self._vertices[: self._n], _LEAF)
             self._n_static = self._n
         return detections[:n_det]
 
