@@ -68,8 +68,9 @@ def information_gain(grid: np.ndarray, spec: GridSpec, points, radius: float,
     """
     pts = np.ascontiguousarray(np.asarray(points, dtype=float).reshape(-1, 2))
     half = window_half_width(radius, spec.resolution, float32_resolution)
-    counts = _rrt.gain_counts(np.ascontiguousarray(grid, dtype=np.int8), spec.origin_x, spec.origin_y,
-                             spec.resolution, pts, float(radius), half)
+    cells = np.ascontiguousarray(grid, dtype=np.int8)
+    counts = _rrt.gain_counts(cells, spec.origin_x, spec.origin_y, spec.resolution, pts,
+                              float(radius), half)
     return counts * spec.resolution**2
 
 
@@ -96,9 +97,10 @@ def discount(grid: np.ndarray, spec: GridSpec, assigned_point, centroids, gains,
     """
     pts = np.ascontiguousarray(np.asarray(centroids, dtype=float).reshape(-1, 2))
     half = window_half_width(radius, spec.resolution, float32_resolution)
-    counts = _rrt.discount_counts(np.ascontiguousarray(grid, dtype=np.int8), spec.origin_x, spec.origin_y,
-                                  spec.resolution, np.ascontiguousarray(assigned_point, dtype=float), pts,
-                                  float(radius), half)
+    cells = np.ascontiguousarray(grid, dtype=np.int8)
+    anchor = np.ascontiguousarray(assigned_point, dtype=float)
+    counts = _rrt.discount_counts(cells, spec.origin_x, spec.origin_y, spec.resolution, anchor,
+                                  pts, float(radius), half)
     step = 1.0 if unit == "cell" else spec.resolution**2
     return np.asarray(gains, dtype=float) - counts * step
 

@@ -188,8 +188,8 @@ class RRTDetector:
             self._geo_of = spec
         n, n_static, n_det = _rrt.grow(
             self._vertices, self._parents, self._n, self._n_static, self._index, samples,
-            np.ascontiguousarray(grid, dtype=np.int8), self._geo, int(oob_value), self.eta, self.local,
-            np.array(home, dtype=float), detections, detected_at,
+            np.ascontiguousarray(grid, dtype=np.int8), self._geo, int(oob_value), self.eta,
+            self.local, np.array(home, dtype=float), detections, detected_at,
         )
         self.detected_at = detected_at[:n_det]
         if self.local:
