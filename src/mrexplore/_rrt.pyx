@@ -52,10 +52,15 @@ cdef struct Index:
 
 
 cdef inline long long value(const Map* m, double x, double y) noexcept nogil:
-    """gridValue at a point; the bounds test runs on the floored doubles, so that a point far
-    outside (or NaN) never overflows an integer before it reads ``oob``."""
-    cdef double row = floor((y - m.oy) / m.res)
-    cdef double col = floor((x - m.ox) / m.res)
+    """gridValue at a point.
+
+    ``0 <= floor(q) < rows`` holds exactly when ``0 <= q < rows``, and there truncation is the
+    floor: so the test runs on the quotients themselves (a point far outside, or NaN, reads
+    ``oob`` before any integer conversion), and no ``floor`` call is made, which the baseline
+    x86-64 build would not inline (the edge walk makes two per sample).
+    """
+    cdef double row = (y - m.oy) / m.res
+    cdef double col = (x - m.ox) / m.res
     if not (row >= 0 and row < m.rows and col >= 0 and col < m.cols):
         return m.oob
     return m.cells[<Py_ssize_t>row * m.cols + <Py_ssize_t>col]
