@@ -14,7 +14,7 @@ so cell ``(row, col) = (floor(py), floor(px))``.
 import numpy as np
 
 cimport numpy as cnp
-from libc.math cimport INFINITY, cos, fabs, floor, sin, sqrt
+from libc.math cimport INFINITY, cos, fabs, floor, hypot, sin, sqrt
 from libcpp.pair cimport pair
 from libcpp.queue cimport priority_queue
 from libcpp.vector cimport vector
@@ -675,3 +675,214 @@ def nearest_in_labels(const double[:, ::1] cost, Py_ssize_t start_r, Py_ssize_t 
             out_f[k] = best[lab]
             k += 1
     return out_d, out_l, out_f
+
+
+cdef inline int _abs_at(const signed char[:, ::1] grid, Py_ssize_t r, Py_ssize_t c) noexcept nogil:
+    """``|value|`` of a cell, 1 (unknown) off the grid: the detector's padded image."""
+    cdef int v
+    if r < 0 or r >= grid.shape[0] or c < 0 or c >= grid.shape[1]:
+        return 1
+    v = grid[r, c]
+    return v if v >= 0 else -v
+
+
+cdef inline double _magnitude_at(const signed char[:, ::1] grid, Py_ssize_t r,
+                                 Py_ssize_t c) noexcept nogil:
+    """``|gx| + |gy|`` of :func:`sobel_unknown` at one cell inside the grid."""
+    cdef int gx = (_abs_at(grid, r - 1, c + 1) + 2 * _abs_at(grid, r, c + 1) + _abs_at(grid, r + 1, c + 1)) - (
+        _abs_at(grid, r - 1, c - 1) + 2 * _abs_at(grid, r, c - 1) + _abs_at(grid, r + 1, c - 1))
+    cdef int gy = (_abs_at(grid, r + 1, c - 1) + 2 * _abs_at(grid, r + 1, c) + _abs_at(grid, r + 1, c + 1)) - (
+        _abs_at(grid, r - 1, c - 1) + 2 * _abs_at(grid, r - 1, c) + _abs_at(grid, r - 1, c + 1))
+    return <double>((gx if gx >= 0 else -gx) + (gy if gy >= 0 else -gy))
+
+
+cdef inline int _unknown_at(const signed char[:, ::1] grid, Py_ssize_t r, Py_ssize_t c) noexcept nogil:
+    """How many of a cell's 8 neighbours are unknown (off the grid: unknown)."""
+    cdef int n = 0, dr, dc
+    cdef Py_ssize_t rr, cc
+    for dr in range(-1, 2):
+        for dc in range(-1, 2):
+            if dr == 0 and dc == 0:
+                continue
+            rr = r + dr
+            cc = c + dc
+            if rr < 0 or rr >= grid.shape[0] or cc < 0 or cc >= grid.shape[1] or grid[rr, cc] == -1:
+                n += 1
+    return n
+
+
+cdef inline double _walk_value(const signed char[:, ::1] grid, Py_ssize_t r, Py_ssize_t c) noexcept nogil:
+    # off the map the C++ reads past its array; 0 never counts as a rise
+    if r < 0 or r >= grid.shape[0] or c < 0 or c >= grid.shape[1]:
+        return 0.0
+    return _magnitude_at(grid, r, c)
+
+
+def cfe_check(const signed char[:, ::1] grid, const cnp.int64_t[:, ::1] cells,
+              const double[::1] angles, int walk_steps, double frontier_thres, double upper_thres,
+              int unknown_thres):
+    """CFE's filter check of centroids against one robot map (``cfe.filter.check_against_maps``
+    for one map): the gradient walk and ``exclude`` of each centroid cell, reading the Sobel
+    magnitude and unknown counts of :func:`sobel_unknown` only at the cells they visit.
+
+    Args:
+        cells: int64 (n, 2) ``(row, col)`` of each centroid on this map (may lie outside it).
+        angles: float64 (n,) each centroid's gradient angle [rad].
+
+    Returns:
+        int8 (n,): 0 kept (also a cell outside the map), 1 dropped by the walk, 2 by ``exclude``
+        (the codes of :func:`mrexplore.strategies.cfe.filter.gradient_walk` and ``excluded``).
+    """
+    cdef Py_ssize_t n = cells.shape[0], rows = grid.shape[0], cols = grid.shape[1], i, row, col, r, c
+    cdef int count, best, sign
+    cdef bint flipped, done
+    cdef double dx, dy, raw_x, raw_y, previous, current, g
+    out_arr = np.zeros(n, dtype=np.int8)
+    cdef signed char[::1] out = out_arr
+    with nogil:
+        for i in range(n):
+            row = cells[i, 0]
+            col = cells[i, 1]
+            if not (0 <= row < rows and 0 <= col < cols):
+                continue  # a centroid outside this map passes its check (inMap)
+            # gradient_walk
+            dx = cos(angles[i])
+            dy = sin(angles[i])
+            raw_x = <double>col
+            raw_y = <double>row
+            r = row
+            c = col
+            count = 0
+            best = 0
+            sign = 1
+            flipped = False
+            previous = 0.0
+            done = False
+            while 0 <= r < rows and 0 <= c < cols:
+                if _walk_value(grid, r, c) > upper_thres:
+                    out[i] = 1
+                    done = True
+                    break
+                if flipped and count == walk_steps:
+                    r = row + <Py_ssize_t>(<double>(sign * best) * dy)
+                    c = col + <Py_ssize_t>(<double>(sign * best) * dx)
+                    break
+                if count == walk_steps:
+                    flipped = True
+                    count = 0
+                    sign = -1
+                    raw_x = <double>col
+                    raw_y = <double>row
+                raw_x += sign * dx
+                raw_y += sign * dy
+                c = <Py_ssize_t>raw_x
+                r = <Py_ssize_t>raw_y
+                count += 1
+                current = _walk_value(grid, r, c)
+                if current > previous:
+                    best = count
+                previous = current
+            else:
+                r = row
+                c = col
+            if done:
+                continue
+            # excluded: a map-border cell is kept
+            if r <= 0 or r >= rows - 1 or c <= 0 or c >= cols - 1:
+                continue
+            g = _magnitude_at(grid, r, c)
+            if g > upper_thres:
+                out[i] = 2
+            elif g >= frontier_thres:
+                continue
+            elif _unknown_at(grid, r, c) <= unknown_thres:
+                out[i] = 2
+    return out_arr
+
+
+cdef double _pairwise_sum(const double* a, Py_ssize_t n) noexcept nogil:
+    """numpy's pairwise summation of a contiguous float64 array (``np.add.reduce``: blocks of
+    8 accumulators up to 128 values, halves rounded to multiples of 8 above), so that a sum
+    here is bit-identical to ``ndarray.sum()`` of the same values."""
+    cdef Py_ssize_t i, n2
+    cdef double res, r0, r1, r2, r3, r4, r5, r6, r7
+    if n < 8:
+        res = 0.0
+        for i in range(n):
+            res += a[i]
+        return res
+    if n <= 128:
+        r0, r1, r2, r3, r4, r5, r6, r7 = a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7]
+        i = 8
+        while i < n - (n % 8):
+            r0 += a[i]
+            r1 += a[i + 1]
+            r2 += a[i + 2]
+            r3 += a[i + 3]
+            r4 += a[i + 4]
+            r5 += a[i + 5]
+            r6 += a[i + 6]
+            r7 += a[i + 7]
+            i += 8
+        res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+        while i < n:
+            res += a[i]
+            i += 1
+        return res
+    n2 = n // 2
+    n2 -= n2 % 8
+    return _pairwise_sum(a, n2) + _pairwise_sum(a + n2, n - n2)
+
+
+cdef inline cnp.int64_t _floor_div(cnp.int64_t a, cnp.int64_t b) noexcept nogil:
+    """numpy's floor_divide for b > 0."""
+    cdef cnp.int64_t q = a // b
+    if (a % b != 0) and (a < 0):
+        q -= 1
+    return q
+
+
+def cfe_path_lengths(const signed char[:, ::1] grid, cnp.int64_t r0, cnp.int64_t c0,
+                     const cnp.int64_t[:, ::1] goals):
+    """:func:`mrexplore.strategies.cfe.allocate.path_lengths` from ``(r0, c0)`` to each of
+    ``goals`` (int64 (n, 2) ``(row, col)``): the straight line's step lengths [cells] summed by
+    the class of the cell each step enters (free, non-free, off the grid), with numpy's
+    summation order.
+
+    Returns:
+        float64 (n, 3): ``(free, nonfree, oob)`` per goal.
+    """
+    cdef Py_ssize_t n_goals = goals.shape[0], rows = grid.shape[0], cols = grid.shape[1], g
+    cdef cnp.int64_t n, k, d_row, d_col, pr, pc, r, c
+    cdef double step
+    cdef vector[double] free, nonfree, oob
+    out_arr = np.zeros((n_goals, 3), dtype=np.float64)
+    cdef double[:, ::1] out = out_arr
+    with nogil:
+        for g in range(n_goals):
+            d_row = goals[g, 0] - r0
+            d_col = goals[g, 1] - c0
+            n = d_row if d_row >= 0 else -d_row
+            if (d_col if d_col >= 0 else -d_col) > n:
+                n = d_col if d_col >= 0 else -d_col
+            free.clear()
+            nonfree.clear()
+            oob.clear()
+            pr = r0
+            pc = c0
+            for k in range(1, n + 1):
+                r = r0 + _floor_div(2 * k * d_row + n, 2 * n)
+                c = c0 + _floor_div(2 * k * d_col + n, 2 * n)
+                step = hypot(<double>(r - pr), <double>(c - pc))
+                if r < 0 or r >= rows or c < 0 or c >= cols:
+                    oob.push_back(step)
+                elif grid[r, c] == 0:
+                    free.push_back(step)
+                else:
+                    nonfree.push_back(step)
+                pr = r
+                pc = c
+            out[g, 0] = 0.0 + _pairwise_sum(free.data(), free.size())
+            out[g, 1] = 0.0 + _pairwise_sum(nonfree.data(), nonfree.size())
+            out[g, 2] = 0.0 + _pairwise_sum(oob.data(), oob.size())
+    return out_arr

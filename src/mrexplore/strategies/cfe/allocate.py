@@ -31,6 +31,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from mrexplore import _kernels
 from mrexplore.grid import FREE, OCCUPIED, GridSpec, Point, Pose
 from mrexplore.robot.planning import distance_field, extract_path
 from mrexplore.strategies.cfe.detect import Centroid
@@ -319,11 +320,17 @@ def rank(
     start = spec.cell_of(me.x, me.y)
     out = []
     field = planned_field(grid, start, weights) if weights.planned else None
-    for col, row in sorted(targets):
+    order = sorted(targets)
+    straight = None
+    if field is None:  # every target's straight line in one compiled call (path_lengths' values)
+        cells = np.array([(row, col) for col, row in order], dtype=np.int64).reshape(-1, 2)
+        straight = _kernels.cfe_path_lengths(np.ascontiguousarray(grid, dtype=np.int8), start[0],
+                                             start[1], cells).tolist()
+    for k, (col, row) in enumerate(order):
         ig = targets[(col, row)]
         x, y = spec.point_of(row, col)
-        if field is None:
-            free, nonfree, oob = path_lengths(grid, start, (row, col))
+        if straight is not None:
+            free, nonfree, oob = straight[k]
         else:
             if not np.isfinite(field[0][row, col]):
                 continue  # no plan: the centroid is dropped, like a failed makePlan

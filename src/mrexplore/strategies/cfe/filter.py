@@ -43,8 +43,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from mrexplore import _kernels
 from mrexplore.grid import GridSpec
-from mrexplore.strategies.cfe.detect import Centroid, sobel_magnitude, unknown_neighbours
+from mrexplore.strategies.cfe.detect import Centroid
 
 
 class FilterResult(NamedTuple):
@@ -165,24 +166,27 @@ def check_against_maps(
     alive = list(centroids)
     dropped: list[tuple[Centroid, int, str]] = []
     for index, (grid, own) in enumerate(zip(robot_maps, _specs(spec, len(robot_maps)), strict=True)):
-        magnitude = sobel_magnitude(grid)
-        unknown_count = unknown_neighbours(grid)
+        if not alive:
+            break
+        # compiled: gradient_walk and excluded per centroid, the Sobel magnitude and unknown
+        # counts read only where they look (tests compare it with the two functions above)
+        rows, cols = own.cell_of(np.array([c.x for c in alive]), np.array([c.y for c in alive]))
+        codes = _kernels.cfe_check(np.ascontiguousarray(grid, dtype=np.int8),
+                                   np.ascontiguousarray(np.stack([rows, cols], axis=1)),
+                                   np.array([c.grad for c in alive], dtype=np.float64),
+                                   int(walk_steps), float(frontier_thres), float(upper_thres),
+                                   int(unknown_thres))
         kept = []
-        for centroid in alive:
-            row, col = own.cell_of(centroid.x, centroid.y)
-            if not own.contains_cell(row, col):
+        for centroid, code in zip(alive, codes.tolist(), strict=True):
+            if code == 0:
                 kept.append(centroid)
-                continue
-            cell = gradient_walk(magnitude, row, col, centroid.grad, walk_steps, upper_thres)
-            if cell is None:
-                dropped.append((centroid, index, "walk"))
-            elif excluded(magnitude, unknown_count, *cell, frontier_thres, upper_thres,
-                          unknown_thres):
-                dropped.append((centroid, index, "exclude"))
             else:
-                kept.append(centroid)
+                dropped.append((centroid, index, _DROPPED[code]))
         alive = kept
     return alive, dropped
+
+
+_DROPPED = {1: "walk", 2: "exclude"}  # cfe_check's codes
 
 
 def merge_centroids(
