@@ -391,6 +391,8 @@ class MergeConfig:
                              "estimateAffinePartial2D ransacReprojThreshold default 3)", gt=0.0, le=100.0)
     max_scale_error: float = param(0.05, "refuse a match whose scale is off by more than this (maps of "
                                    "one resolution: a rigid transform; not in map_merge)", gt=0.0, le=1.0)
+    estimation_hz: float = param(0.5, "how often the transforms are estimated [Hz] (source: map_merge.cpp "
+                                 "estimation_rate default 0.5)", gt=0.0, le=100.0)
 
 
 SECTIONS: dict[str, type] = {

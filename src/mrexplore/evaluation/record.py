@@ -53,6 +53,31 @@ class CommsCount:
 
 
 @dataclasses.dataclass(frozen=True)
+class PlacementCount:
+    """What the placement model recorded without known starts (``docs/conditions.md``).
+
+    Attributes:
+        placed_at: [s] when each robot's map was first placed on the team map (robot 1: 0; None:
+            never).
+        error: each robot's last placement error, (translation [m], heading [deg]) of its map
+            frame's origin against the truth; None: never placed.
+        max_error: the largest of each, over the run's placements.
+        placements: confident estimates taken (first placements and replacements).
+        wrong_merges: those with an error above 0.5 m or 5 deg.
+        team_map: int8, the team map as the placed robots have it at the end (world frame, with
+            the placement errors); team_spec: its geometry (on the truth's lattice).
+    """
+
+    placed_at: tuple[float | None, ...]
+    error: tuple[tuple[float, float] | None, ...]
+    max_error: tuple[tuple[float, float] | None, ...]
+    placements: int
+    wrong_merges: int
+    team_map: np.ndarray
+    team_spec: GridSpec
+
+
+@dataclasses.dataclass(frozen=True)
 class Evidence:
     """What the evaluator saw of a finished run: the inputs of every metric.
 
@@ -76,6 +101,8 @@ class Evidence:
         comms: the radio model's counts; None when communication is not modelled (``comms`` off).
         robot_frames: the true pose of each robot map's frame in the world (empty: the world
             frame, the known starts); a map in its own frame is placed on the truth by it.
+        placement: the placement model's record; None with the start transforms known
+            (``merge.known_starts``).
     """
 
     trace: Trace
@@ -96,6 +123,7 @@ class Evidence:
     failed_at: tuple[float | None, ...] = ()
     comms: CommsCount | None = None
     robot_frames: tuple[Pose, ...] = ()
+    placement: PlacementCount | None = None
 
     def robot_map_on_truth(self, i: int) -> np.ndarray:
         """Robot ``i``'s map on the truth's cells, placed by its true frame (unknown beyond it)."""
@@ -154,6 +182,20 @@ def _total(e: Evidence) -> float:
 
 def _mean(e: Evidence) -> float:
     return _total(e) / len(e.distances) if e.distances else 0.0
+
+
+def _placement(e: Evidence, what: Callable[[PlacementCount], Any]) -> Any:
+    """``what`` of the placement record, None with known starts."""
+    return None if e.placement is None else what(e.placement)
+
+
+def _errors(errors: tuple[tuple[float, float] | None, ...], part: int) -> list[float | None]:
+    return [None if err is None else float(err[part]) for err in errors]
+
+
+def _team_map_accuracy(p: PlacementCount, e: Evidence) -> float:
+    on_truth = p.team_map if e.truth_spec is None else paste(p.team_map, p.team_spec, e.truth_spec)
+    return map_accuracy(on_truth, e.truth)
 
 
 def _extra(e: Evidence, suffix: str, reduce: Callable[[np.ndarray], Any]) -> float | None:
@@ -276,6 +318,29 @@ METRICS: tuple[Metric, ...] = (
            "evaluations and robots (null: exact poses)", lambda e: _extra(e, "heading_err_deg", np.mean)),
     Metric("heading_error_max_deg", "deg", "pose drift: largest heading error (null: exact poses)",
            lambda e: _extra(e, "heading_err_deg", np.max)),
+    Metric("placed_at_s", "s", "without known starts: simulated time each robot's map was first "
+           "placed on the team map (robot 1: 0; null: never); null with known starts",
+           lambda e: _placement(e, lambda p: list(p.placed_at)), shape="per_robot", column="placed_s"),
+    Metric("transform_error_m", "m", "without known starts: each robot's last placement against the "
+           "truth, translation of its map frame origin (null: never placed, or known starts)",
+           lambda e: _placement(e, lambda p: _errors(p.error, 0)), shape="per_robot",
+           column="transform_err_m"),
+    Metric("transform_error_deg", "deg", "without known starts: the same, heading",
+           lambda e: _placement(e, lambda p: _errors(p.error, 1)), shape="per_robot",
+           column="transform_err_deg"),
+    Metric("transform_error_max_m", "m", "without known starts: each robot's largest placement "
+           "translation error during the run", lambda e: _placement(e, lambda p: _errors(p.max_error, 0)),
+           shape="per_robot", column="transform_err_max_m"),
+    Metric("transform_error_max_deg", "deg", "without known starts: each robot's largest placement "
+           "heading error during the run", lambda e: _placement(e, lambda p: _errors(p.max_error, 1)),
+           shape="per_robot", column="transform_err_max_deg"),
+    Metric("placements", "", "without known starts: confident estimates taken (first placements and "
+           "replacements); null with known starts", lambda e: _placement(e, lambda p: p.placements)),
+    Metric("wrong_merges", "", "without known starts: placements with an error above 0.5 m or 5 deg; "
+           "null with known starts", lambda e: _placement(e, lambda p: p.wrong_merges), summary=True),
+    Metric("team_map_accuracy", "", "without known starts: known cells of the team map as the robots "
+           "have it (placement errors included) whose state matches the truth / known cells",
+           lambda e: _placement(e, lambda p: _team_map_accuracy(p, e)), bounds=(0.0, 1.0)),
     Metric("explorable_cells", "", "free truth cells 8-connected to a start, plus the occupied "
            "cells next to them", lambda e: e.explorable_cells),
     Metric("goals_in_walls", "", "strategy goals sent into a wall (their cell is not free in the "

@@ -45,6 +45,7 @@ from mrexplore.sim.drift import Drift
 from mrexplore.sim.failures import failure_times
 from mrexplore.sim.kinematics import disc_hits_cells, discs_overlap, integrate, limit_velocity
 from mrexplore.sim.observe import FullKnowledge, ObservationModel
+from mrexplore.sim.placement import PlacementModel
 from mrexplore.sim.radio import RadioModel
 from mrexplore.sim.raycast import RayCaster
 from mrexplore.sim.scan import Scan
@@ -134,7 +135,7 @@ class Simulation:
         # leaves every other stream of the run as it was
         timing = scenario.timing
         vary = timing.vary
-        streams = iter(np.random.SeedSequence([scenario.seed, _TIMING_STREAMS]).spawn(scenario.robots + 4))
+        streams = iter(np.random.SeedSequence([scenario.seed, _TIMING_STREAMS]).spawn(scenario.robots + 5))
         self.settled = _settle(self.starts, timing, np.random.default_rng(next(streams)),
                                self.blocked, spec, scenario.robot.radius) if vary else self.starts
         self.strategy = strategy if strategy is not None else make_strategy(
@@ -195,9 +196,6 @@ class Simulation:
         self.truth_data = truth.data
         self.goals_in_walls = 0
         self.now = 0.0  # simulated time of the step under way [s]
-        if not scenario.merge.known_starts:
-            raise InputError("merge.known_starts=false: merging without known starts is not in the "
-                             "loop yet (robot/align.py estimates the transforms; docs/conditions.md)")
         # pose drift (docs/conditions.md): None when poses are exact, the thesis' set-up
         self.drift = Drift.of(scenario.odometry, scenario.seed, [IDENTITY] * n) \
             if scenario.odometry.drift else None
@@ -210,9 +208,27 @@ class Simulation:
                                  "it takes no other observation model and no --debug")
             self.radio = RadioModel(scenario.comms, self.caster, self,
                                     [r.belief.anchor for r in self.robots])
-        self.team_strategies: list[Strategy] = []  # with comms: one instance per robot
-        self.team_rngs = [np.random.default_rng(s) for s in seeds[0].spawn(n)] if self.radio else []
+        # without known starts (docs/conditions.md): maps placed from the maps themselves
+        self.placement: PlacementModel | None = None
+        if not scenario.merge.known_starts:
+            self.placement = self._placement(observation_model, debug_dir)
+            self.estimation = node(_period(scenario.merge.estimation_hz), "merge.estimation_hz")
+        self.team_strategies: list[Strategy] = []  # with comms or placement: one instance per robot
+        per_robot = self.radio is not None or self.placement is not None
+        self.team_rngs = [np.random.default_rng(s) for s in seeds[0].spawn(n)] if per_robot else []
         self.observers: list[StepObserver] = []  # recorders (animation, MCAP log): read only
+
+    def _placement(self, observation_model: ObservationModel | None,
+                   debug_dir: Path | None) -> PlacementModel:
+        sc = self.scenario
+        if sc.comms.enabled or sc.odometry.drift:
+            raise InputError("merge.known_starts=false cannot be combined with comms (comms.radius, "
+                             "comms.line_of_sight) or odometry.drift yet (docs/conditions.md)")
+        if observation_model is not None or debug_dir is not None:
+            raise InputError("merge.known_starts=false: the placement model builds each robot's "
+                             "observation itself; it takes no other observation model and no --debug")
+        return PlacementModel(sc.merge, self.settled, [r.belief.anchor for r in self.robots], self,
+                              (self.spec.origin_x, self.spec.origin_y))
 
     # -- the team as the observation model sees it (TeamView) --------------------------------
     def published_maps(self) -> list[np.ndarray]:
@@ -364,17 +380,30 @@ class Simulation:
         self.map_stamp += 1
         if self.radio is not None:  # the robots exchange what they have at the merge period
             self.radio.exchange(self, t)
+        if self.placement is not None:  # the team map with the latest placements
+            self.placement.merge(self)
 
     def _decide(self, t: float) -> None:
-        if self.radio is None:
+        if self.radio is None and self.placement is None:
             self._send(self._ask(self.strategy, self.observation_model.observe(self, t)), t)
             return
-        # limited communication: each live robot's own instance decides on what that robot
-        # knows, and only its own goal is used (docs/conditions.md)
+        # limited communication or no known starts: each live robot's own instance decides on
+        # what that robot knows, and only its own goal is used (docs/conditions.md)
         for i, strategy in enumerate(self.team_strategies):
-            if self.robots[i].alive:
+            if not self.robots[i].alive:
+                continue
+            if self.placement is None:
+                assert self.radio is not None
                 goals = self._ask(strategy, self.radio.observe(self, t, i))
                 self._send({i: goals[i]} if i in goals else {}, t)
+                continue
+            obs = self.placement.observe(self, t, i)
+            goals = self._ask(strategy, obs)
+            if i in goals:  # a goal on the robot's map (the team's when placed), driven to in the world
+                goal = goals[i]
+                point = None if goal is None else self.placement.to_world(
+                    i, self._check_goal(self.scenario.strategy, i, goal, obs.spec))
+                self._send({i: point}, t, checked=True)
 
     def _ask(self, strategy: Strategy, obs) -> dict:
         name = self.scenario.strategy
@@ -389,13 +418,14 @@ class Simulation:
                 raise StrategyError(f"strategy '{name}' returned a goal for unknown robot {index!r}")
         return {int(index): goal for index, goal in goals.items()}
 
-    def _send(self, goals: dict, t: float) -> None:
-        """Goals are checked and sent; they reach navigation after ``timing.message_delay``."""
+    def _send(self, goals: dict, t: float, checked: bool = False) -> None:
+        """Goals are checked (unless ``checked``) and sent; they reach navigation after
+        ``timing.message_delay``."""
         name = self.scenario.strategy
         for index, goal in goals.items():
             if not self.robots[index].alive:
                 continue
-            point = None if goal is None else self._check_goal(name, index, goal)
+            point = goal if goal is None or checked else self._check_goal(name, index, goal)
             self._goals_on_the_way.append((t + self.delay, index, point))
         self._deliver_goals(t)
 
@@ -421,7 +451,8 @@ class Simulation:
             robot.nav.send_goal(point, self.believed(index), t)
         self._goals_on_the_way = waiting
 
-    def _check_goal(self, name: str, index: int, goal) -> Point:
+    def _check_goal(self, name: str, index: int, goal, spec: GridSpec | None = None) -> Point:
+        """``goal`` as a point on ``spec`` (default: the merged map's), or a StrategyError."""
         try:
             x, y = float(goal[0]), float(goal[1])
         except (TypeError, ValueError, IndexError):
@@ -429,8 +460,9 @@ class Simulation:
                                 "not a point (x, y)") from None
         # the strategy sees the merged map: a goal on it (even beyond the world's outer wall,
         # where gmapping's map reaches) is sent, as any goal on /map is
-        if not (math.isfinite(x) and math.isfinite(y)) or not self.merged_spec.contains_point(x, y):
-            x0, x1, y0, y1 = self.merged_spec.bounds
+        spec = self.merged_spec if spec is None else spec
+        if not (math.isfinite(x) and math.isfinite(y)) or not spec.contains_point(x, y):
+            x0, x1, y0, y1 = spec.bounds
             raise StrategyError(f"strategy '{name}' returned goal ({x:.2f}, {y:.2f}) for robot "
                                 f"{index + 1}, off the map (x {x0:g}..{x1:g}, y {y0:g}..{y1:g})")
         return Point(x, y)
@@ -485,6 +517,8 @@ class Simulation:
         self._publish(t)
         if self.merge.due(t):
             self._merge(t)
+        if self.placement is not None and self.estimation.due(t):
+            self.placement.estimate(self, t)
         return t
 
     def end_step(self, t: float, progress: ProgressFn | None = None) -> str | None:
@@ -527,7 +561,7 @@ class Simulation:
         step = 0
         try:
             team = self.team_info()
-            if self.radio is None:
+            if self.radio is None and self.placement is None:
                 self.strategy.reset(team, self.strategy_rng)
             else:  # each robot runs a copy of the strategy as it is now (a wrapper included)
                 self.team_strategies = [copy.deepcopy(self.strategy) for _ in self.robots]
@@ -559,6 +593,7 @@ class Simulation:
             failed_at=tuple(r.failed_at for r in self.robots),
             comms=None if self.radio is None else CommsCount(
                 self.radio.messages, self.radio.bytes, tuple(self.radio.out_of_contact)),
+            placement=None if self.placement is None else self.placement.count(),
             wall_time_s=time.perf_counter() - self.wall_start)
         identity = {"world": self.world.name, "start": sc.start, "strategy": sc.strategy,
                     "robots": sc.robots, "seed": sc.seed, "run_name": sc.name()}
