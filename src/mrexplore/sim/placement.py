@@ -59,6 +59,7 @@ from mrexplore.strategies.base import Observation
 IDENTITY = frames.IDENTITY
 WRONG_M = 0.5  # [m] a placement farther off than this is a wrong merge (issue 14)
 WRONG_DEG = 5.0  # [deg] likewise for the heading
+_SNAP = 1e-6  # [cells]
 
 
 def warped_spec(spec: GridSpec, transform: Pose, lattice: tuple[float, float] = (0.0, 0.0)) -> GridSpec:
@@ -67,8 +68,9 @@ def warped_spec(spec: GridSpec, transform: Pose, lattice: tuple[float, float] = 
     x0, x1, y0, y1 = spec.bounds
     xs, ys = frames.apply(transform, np.array([x0, x1, x0, x1]), np.array([y0, y0, y1, y1]))
     r, (lx, ly) = spec.resolution, lattice
-    c0, c1 = math.floor((xs.min() - lx) / r), math.ceil((xs.max() - lx) / r)
-    r0, r1 = math.floor((ys.min() - ly) / r), math.ceil((ys.max() - ly) / r)
+    # a corner within _SNAP cells of a lattice line is on it (a quarter turn's cos is 6e-17)
+    c0, c1 = math.floor((xs.min() - lx) / r + _SNAP), math.ceil((xs.max() - lx) / r - _SNAP)
+    r0, r1 = math.floor((ys.min() - ly) / r + _SNAP), math.ceil((ys.max() - ly) / r - _SNAP)
     return GridSpec(rows=max(r1 - r0, 1), cols=max(c1 - c0, 1), resolution=r,
                     origin_x=lx + c0 * r, origin_y=ly + r0 * r)
 
@@ -86,7 +88,7 @@ def warp(grid: np.ndarray, spec: GridSpec, transform: Pose,
 
 def _on_lattice(spec: GridSpec, lattice: tuple[float, float]) -> bool:
     r = spec.resolution
-    return all(abs(v / r - round(v / r)) < 1e-6 for v in (spec.origin_x - lattice[0],
+    return all(abs(v / r - round(v / r)) < _SNAP for v in (spec.origin_x - lattice[0],
                                                           spec.origin_y - lattice[1]))
 
 
@@ -192,11 +194,13 @@ class PlacementModel:
             if j == me and not me_placed:  # its own frame
                 known.append((maps[j], specs[j], poses[j], goals[j], statuses[j], t))
             elif me_placed and e is not None and warped is not None:
-                goal = goals[j]
-                if goal is not None:
-                    gx, gy = frames.apply(e, goal.x, goal.y)
-                    goal = Point(float(gx), float(gy))
-                known.append((*warped, frames.compose(e, poses[j]), goal, statuses[j], t))
+                pose, goal = poses[j], goals[j]
+                if e != IDENTITY:  # robot 1's frame is the team's: its pose and goal as they are
+                    pose = frames.compose(e, pose)
+                    if goal is not None:
+                        gx, gy = frames.apply(e, goal.x, goal.y)
+                        goal = Point(float(gx), float(gy))
+                known.append((*warped, pose, goal, statuses[j], t))
             else:  # a robot it cannot place with itself: as a teammate never heard
                 known.append((*self.blank[j], self.start_poses[j], None, self.start_statuses[j], -math.inf))
         out_maps, out_specs, out_poses, out_goals, out_statuses, heard = zip(*known, strict=True)
