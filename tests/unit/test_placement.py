@@ -128,7 +128,7 @@ def test_an_unplaced_robot_knows_only_its_own_map_pose_and_goal():
     assert not np.any(obs.robot_maps[0] != UNKNOWN)  # robot 1's map: not known to it
     assert obs.poses[0] == poses[0] and obs.goals[0] is None and obs.heard[0] == -math.inf
     # its merged map is its own map (on a box that also holds robot 1's initial extent)
-    assert np.array_equal(obs.robot_map_on(1), np.maximum(obs.merged, UNKNOWN))
+    assert np.array_equal(obs.robot_map_on(1), obs.merged)
     # robot 1, the reference, sees robot 2 as never heard too
     ref = placement.observe(view, 5.0, 0)
     assert not np.any(ref.robot_maps[1] != UNKNOWN) and ref.goals[1] is None
