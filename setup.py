@@ -13,7 +13,7 @@ extensions = [
         extra_compile_args=["-O3"],
         language="c++",
     )
-    for name in ("_kernels", "_rollout")
+    for name in ("_kernels", "_rollout", "_baselines")
 ]
 
 setup(ext_modules=cythonize(extensions, language_level=3))

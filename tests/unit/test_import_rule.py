@@ -2,7 +2,7 @@
 
 Layers, lowest first (``mrexplore/__init__`` is the package's facade and is not checked):
 
-    0  leaves       errors params grid config imaging _kernels _rollout
+    0  leaves       errors params grid config imaging _kernels _rollout _baselines
     1  world (TRUTH)   robot (BELIEF)
     2  strategies (BELIEF)   evaluation
     3  sim (TRUTH)
@@ -26,6 +26,7 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[2] / "src" / "mrexplore"
 LAYERS = {
     "errors": 0, "params": 0, "grid": 0, "config": 0, "imaging": 0, "_kernels": 0, "_rollout": 0,
+    "_baselines": 0,
     "world": 1, "robot": 1,
     "strategies": 2, "evaluation": 2,
     "sim": 3, "io": 4, "experiments": 5, "analysis": 6, "cli": 7, "env": 7,
