@@ -205,29 +205,3 @@ def test_offsets_are_the_twins():
                                           [0, 1], [0, 2], [1, -1], [1, 0], [1, 1], [2, 0]]
     assert _baselines.label_linked(np.ones((1, 3), dtype=np.uint8), linked_offsets(1))[1] == 1
 
-
-# numba, while it is still importable: the compiled kernels return exactly what it returned
-@pytest.mark.parametrize("seed", range(300))
-def test_compiled_is_numba(seed):
-    from mrexplore.strategies import baseline_common
-
-    rng = np.random.default_rng(10_000 + seed)
-    passable = rng.random(tuple(int(v) for v in rng.integers(1, 120, size=2))) < rng.uniform(0.3, 0.9)
-    sources = rng.integers(0, passable.size, size=int(rng.integers(1, 5))).astype(np.int64)
-    np.testing.assert_array_equal(_baselines.bfs4(passable.view(np.uint8), sources),
-                                  baseline_common._bfs4(passable, sources))
-    link = int(rng.integers(1, 4))
-    mask = passable & (rng.random(passable.shape) < rng.uniform(0.02, 0.6))
-    labels, n = _baselines.label_linked(mask.view(np.uint8), linked_offsets(link))
-    want, n_want = baseline_common._label_linked(mask, linked_offsets(link))
-    assert n == n_want
-    np.testing.assert_array_equal(labels, want)
-    dist, gains, centres, start, others, params, resolution, free = descend_scene(seed)
-    free = np.ones(dist.shape[1:], dtype=bool) if free is None else free
-    args = (np.ascontiguousarray(dist, dtype=np.int32), gains.astype(np.float64), params.k_attract)
-    rest = (others, params.robot_interfere_radius / resolution, resolution / mmpf.ORIGINAL_CELL,
-            centres.astype(np.int64))
-    got = _baselines.descend(*args, start[0], start[1], *rest, free.view(np.uint8),
-                             params.river_refill)
-    want_cell = mmpf._descend(*args, np.asarray(start, dtype=np.int64), *rest, free, params.river_refill)
-    assert got == tuple(int(v) for v in want_cell)

@@ -5,16 +5,16 @@ The path costs are those of :mod:`mrexplore.strategies.nearest` (known free cell
 mapped walls, the robot's own footprint passable), computed with the project's Dijkstra
 (:func:`mrexplore.robot.planning.distance_field`). The 4-connected breadth-first wavefront and the
 4-connected labelling are what nav2d and Explore-Bench use (uniform steps to the four neighbours);
-they are compiled with numba.
+they are compiled ahead of time (``_baselines.pyx``, Cython).
 """
 
 from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
+from mrexplore import _baselines
 from mrexplore.grid import OCCUPIED, UNKNOWN, GridSpec, Point, Pose, disc_cells
 from mrexplore.robot.planning import clearance, distance_field
 from mrexplore.strategies.base import GoalStatus, Observation, TeamInfo
@@ -141,70 +141,17 @@ class TimedBlacklist:
         return out
 
 
-@numba.njit(cache=True)
-def _bfs4(passable: np.ndarray, sources: np.ndarray) -> np.ndarray:  # pragma: no cover - compiled
-    rows, cols = passable.shape
-    steps = np.full((rows, cols), -1, dtype=np.int32)
-    queue = np.empty(rows * cols, dtype=np.int64)
-    head = tail = 0
-    for k in range(sources.shape[0]):
-        flat = sources[k]
-        r, c = flat // cols, flat % cols
-        if steps[r, c] < 0:
-            steps[r, c] = 0
-            queue[tail] = flat
-            tail += 1
-    while head < tail:
-        flat = queue[head]
-        head += 1
-        r, c = flat // cols, flat % cols
-        # explore order of nav2d / Explore-Bench: left, right, down (row-1), up (row+1)
-        for dr, dc in ((0, -1), (0, 1), (-1, 0), (1, 0)):
-            nr, nc = r + dr, c + dc
-            if 0 <= nr < rows and 0 <= nc < cols and steps[nr, nc] < 0 and passable[nr, nc]:
-                steps[nr, nc] = steps[r, c] + 1
-                queue[tail] = nr * cols + nc
-                tail += 1
-    return steps
-
-
 def bfs4(passable: np.ndarray, sources) -> np.ndarray:
     """int32 (rows, cols): 4-connected steps from the nearest source cell over ``passable``
-    cells (-1: not reached). Sources are flat indices; they are entered even when not passable.
+    cells (-1: not reached). Sources are flat indices; they are entered even when not passable
+    (a source outside the grid raises ``ValueError``).
 
     Examples:
         >>> bfs4(np.array([[1, 1, 0, 1]], dtype=bool), [0])
         array([[ 0,  1, -1, -1]], dtype=int32)
     """
-    return _bfs4(np.ascontiguousarray(passable, dtype=np.bool_),
-                 np.atleast_1d(np.asarray(sources, dtype=np.int64)))
-
-
-@numba.njit(cache=True)
-def _label_linked(mask: np.ndarray, offsets: np.ndarray) -> tuple[np.ndarray, int]:  # pragma: no cover
-    rows, cols = mask.shape
-    labels = np.zeros((rows, cols), dtype=np.int32)
-    queue = np.empty(rows * cols, dtype=np.int64)
-    n = 0
-    for r0 in range(rows):
-        for c0 in range(cols):
-            if not mask[r0, c0] or labels[r0, c0] != 0:
-                continue
-            n += 1
-            labels[r0, c0] = n
-            queue[0] = r0 * cols + c0
-            head, tail = 0, 1
-            while head < tail:
-                flat = queue[head]
-                head += 1
-                r, c = flat // cols, flat % cols
-                for k in range(offsets.shape[0]):
-                    nr, nc = r + offsets[k, 0], c + offsets[k, 1]
-                    if 0 <= nr < rows and 0 <= nc < cols and mask[nr, nc] and labels[nr, nc] == 0:
-                        labels[nr, nc] = n
-                        queue[tail] = nr * cols + nc
-                        tail += 1
-    return labels, n
+    return _baselines.bfs4(np.ascontiguousarray(passable, dtype=np.bool_).view(np.uint8),
+                           np.ascontiguousarray(np.atleast_1d(np.asarray(sources, dtype=np.int64))))
 
 
 def linked_offsets(max_l1: int) -> np.ndarray:
@@ -224,4 +171,5 @@ def label_linked(mask: np.ndarray, max_l1: int = 1) -> tuple[np.ndarray, int]:
         >>> label_linked(np.array([[1, 0, 1, 0, 0, 1]], dtype=bool), 2)[0]
         array([[1, 0, 1, 0, 0, 2]], dtype=int32)
     """
-    return _label_linked(np.ascontiguousarray(mask, dtype=np.bool_), linked_offsets(max_l1))
+    return _baselines.label_linked(np.ascontiguousarray(mask, dtype=np.bool_).view(np.uint8),
+                                   linked_offsets(max_l1))

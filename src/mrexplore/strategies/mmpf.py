@@ -42,9 +42,9 @@ from __future__ import annotations
 
 import dataclasses
 
-import numba
 import numpy as np
 
+from mrexplore import _baselines
 from mrexplore.grid import FREE, OCCUPIED, UNKNOWN, Point
 from mrexplore.params import param
 from mrexplore.strategies.base import Observation, StrategySpec, TeamInfo
@@ -52,6 +52,8 @@ from mrexplore.strategies.baseline_common import bfs4, label_linked, own_disc
 
 # mmpf_node.cpp: #define RESOLUTION 0.05, the cell the original's constants count in [m]
 ORIGINAL_CELL = 0.05
+# the descent's constants; the compiled descent (_baselines.pyx) restates them, and the twin test
+# (tests/strategies/test_baselines_compiled.py) reads these, so the two cannot drift apart unseen
 MAX_ITERATIONS = 3000  # mmpf_node.cpp: while(iteration < 3000 && ...)
 EMPTY_LOOPS = 5  # the node exits on the fifth loop in a row without targets (no_targets_count)
 # mmpf_node.cpp: attract += riverFlowPotentialGain*5 for a cell already on the path
@@ -141,69 +143,6 @@ def distance_maps(merged: np.ndarray, centres: np.ndarray) -> np.ndarray:
     return out
 
 
-@numba.njit(cache=True)
-def _potential(dist, gains, k_attract, path, n_path, river, others, radius_cells, scale, r, c):
-    # pragma: no cover - compiled
-    attract = 0.0
-    for j in range(gains.shape[0]):
-        d = dist[j, r, c]
-        if d >= 1 and gains[j] != 0.0:
-            attract -= k_attract * gains[j] / d
-    for q in range(n_path):
-        if path[q, 0] == r and path[q, 1] == c:
-            attract += river * PATH_PENALTY
-    for q in range(others.shape[0]):
-        dis = abs(r - others[q, 0]) + abs(c - others[q, 1])
-        if dis < radius_cells:
-            attract += (radius_cells - dis) * scale
-    return attract
-
-
-@numba.njit(cache=True)
-def _descend(dist, gains, k_attract, start, others, radius_cells, scale, centres, free, refill):
-    # pragma: no cover - compiled
-    k, rows, cols = dist.shape
-    path = np.empty((MAX_ITERATIONS + 2, 2), dtype=np.int64)
-    path[0, 0], path[0, 1] = start[0], start[1]
-    n_path = 1
-    current = 10000.0
-    river = 1.0
-    min_dis = 10000
-    iteration = 1
-    while iteration < MAX_ITERATIONS and min_dis > 1:
-        r, c = path[n_path - 1, 0], path[n_path - 1, 1]
-        best, best_r, best_c = 1e18, -1, -1
-        # mmpf_node.cpp's order: col+1, row-1, col-1, row+1; the first least one wins
-        for dr, dc in ((0, 1), (-1, 0), (0, -1), (1, 0)):
-            nr, nc = r + dr, c + dc
-            if not (0 <= nr < rows and 0 <= nc < cols and free[nr, nc]):
-                continue
-            pot = _potential(dist, gains, k_attract, path, n_path, river, others, radius_cells,
-                             scale, nr, nc)
-            if pot < best:
-                best, best_r, best_c = pot, nr, nc
-        if best_r >= 0 and current > best:
-            path[n_path, 0], path[n_path, 1] = best_r, best_c
-            n_path += 1
-            current = best
-        else:
-            river += 1.0
-            if refill:  # the raised penalty counts on the cell the descent stands on, too
-                current = _potential(dist, gains, k_attract, path, n_path, river, others,
-                                     radius_cells, scale, r, c)
-        r, c = path[n_path - 1, 0], path[n_path - 1, 1]
-        for j in range(k):
-            if gains[j] == 0.0:
-                continue  # a cluster left out for this robot
-            d = dist[j, r, c]
-            if d == 0 and (abs(r - centres[j, 0]) + abs(c - centres[j, 1])) > 0:
-                continue
-            if min_dis > d:
-                min_dis = d
-        iteration += 1
-    return path[n_path - 1, 0], path[n_path - 1, 1]
-
-
 def descend(dist: np.ndarray, gains: np.ndarray, centres: np.ndarray, start: tuple[int, int],
             others: np.ndarray, params: MMPFParams, resolution: float,
             free: np.ndarray | None = None) -> tuple[int, int]:
@@ -218,14 +157,23 @@ def descend(dist: np.ndarray, gains: np.ndarray, centres: np.ndarray, start: tup
         params: the strategy's parameters.
         resolution: [m] of the map.
         free: bool (rows, cols) cells the descent may enter (None: all, as the original).
+
+    Returns:
+        The last cell (row, col) of the descent (compiled: ``_baselines.descend``).
+
+    Raises:
+        ValueError: ``start`` lies outside the grid.
     """
     radius_cells = params.robot_interfere_radius / resolution
     scale = resolution / ORIGINAL_CELL  # one cell of this map in the original's 0.05 m units
-    return _descend(dist, gains.astype(np.float64), params.k_attract,
-                    np.asarray(start, dtype=np.int64), others.astype(np.int64).reshape(-1, 2),
-                    radius_cells, scale, centres.astype(np.int64),
-                    np.ones(dist.shape[1:], dtype=np.bool_) if free is None
-                    else np.ascontiguousarray(free, dtype=np.bool_), params.river_refill)
+    enter = (np.ones(dist.shape[1:], dtype=np.bool_) if free is None
+             else np.ascontiguousarray(free, dtype=np.bool_))
+    return _baselines.descend(
+        np.ascontiguousarray(dist, dtype=np.int32), np.ascontiguousarray(gains, dtype=np.float64),
+        float(params.k_attract), int(start[0]), int(start[1]),
+        np.ascontiguousarray(others, dtype=np.int64).reshape(-1, 2), radius_cells, scale,
+        np.ascontiguousarray(centres, dtype=np.int64).reshape(-1, 2), enter.view(np.uint8),
+        params.river_refill)
 
 
 class MMPF:

@@ -1,0 +1,9 @@
+"""Type stubs of the compiled baseline-strategy kernels (see _baselines.pyx)."""
+
+import numpy as np
+
+def bfs4(passable: np.ndarray, sources: np.ndarray) -> np.ndarray: ...
+def label_linked(mask: np.ndarray, offsets: np.ndarray) -> tuple[np.ndarray, int]: ...
+def descend(dist: np.ndarray, gains: np.ndarray, k_attract: float, start_r: int, start_c: int,
+            others: np.ndarray, radius_cells: float, scale: float, centres: np.ndarray,
+            free: np.ndarray, refill: bool) -> tuple[int, int]: ...
