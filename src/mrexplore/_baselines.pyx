@@ -18,6 +18,7 @@ Grids are ``(rows, cols)``; cells are passed as flat indices ``row * cols + col`
 import numpy as np
 
 cimport numpy as cnp
+from libc.limits cimport INT_MAX
 from libcpp.vector cimport vector
 
 cnp.import_array()
@@ -56,8 +57,9 @@ def bfs4(const unsigned char[:, ::1] passable, const long long[::1] sources):
             raise ValueError(f"source cell {sources[k]} is outside the {rows} x {cols} grid")
     steps_arr = np.full((rows, cols), -1, dtype=np.int32)
     cdef int[:, ::1] steps = steps_arr
-    cdef vector[long long] queue
-    queue.resize(rows * cols)
+    # scratch left uninitialised (np.empty): zero-filling it would cost more than a sparse search
+    queue_arr = np.empty(rows * cols, dtype=np.int64)
+    cdef long long[::1] queue = queue_arr
     with nogil:
         for k in range(sources.shape[0]):
             flat = sources[k]
@@ -85,36 +87,44 @@ def bfs4(const unsigned char[:, ::1] passable, const long long[::1] sources):
 def label_linked(const unsigned char[:, ::1] mask, const long long[:, ::1] offsets):
     """Components of ``mask`` whose cells chain by the (row, col) ``offsets``: (int32 labels 1..n
     in raster order of first cell, n). Each component grows breadth-first in offset order."""
-    cdef Py_ssize_t rows = mask.shape[0], cols = mask.shape[1]
-    cdef Py_ssize_t r0, c0, k, head, tail
+    cdef Py_ssize_t rows = mask.shape[0], cols = mask.shape[1], n_off = offsets.shape[0]
+    cdef Py_ssize_t first, k, head, tail
     cdef long long flat, r, c, nr, nc
     cdef int n = 0
     labels_arr = np.zeros((rows, cols), dtype=np.int32)
-    cdef int[:, ::1] labels = labels_arr
-    cdef vector[long long] queue
-    queue.resize(rows * cols)
+    # scratch left uninitialised (np.empty): zero-filling it would cost more than a sparse search
+    queue_arr = np.empty(rows * cols, dtype=np.int64)
+    if rows * cols == 0:
+        return labels_arr, 0
+    cdef int* labels = <int*>cnp.PyArray_DATA(labels_arr)
+    cdef long long* queue = <long long*>cnp.PyArray_DATA(queue_arr)
+    cdef const unsigned char* m = &mask[0, 0]
+    cdef vector[long long] off_r, off_c
+    for k in range(n_off):
+        off_r.push_back(offsets[k, 0])
+        off_c.push_back(offsets[k, 1])
     with nogil:
-        for r0 in range(rows):
-            for c0 in range(cols):
-                if not mask[r0, c0] or labels[r0, c0] != 0:
-                    continue
-                n += 1
-                labels[r0, c0] = n
-                queue[0] = r0 * cols + c0
-                head = 0
-                tail = 1
-                while head < tail:
-                    flat = queue[head]
-                    head += 1
-                    r = flat // cols
-                    c = flat % cols
-                    for k in range(offsets.shape[0]):
-                        nr = r + offsets[k, 0]
-                        nc = c + offsets[k, 1]
-                        if (0 <= nr < rows and 0 <= nc < cols and mask[nr, nc]
-                                and labels[nr, nc] == 0):
-                            labels[nr, nc] = n
-                            queue[tail] = nr * cols + nc
+        for first in range(rows * cols):  # raster order
+            if not m[first] or labels[first] != 0:
+                continue
+            n += 1
+            labels[first] = n
+            queue[0] = first
+            head = 0
+            tail = 1
+            while head < tail:
+                flat = queue[head]
+                head += 1
+                r = flat // cols
+                c = flat % cols
+                for k in range(n_off):
+                    nr = r + off_r[k]
+                    nc = c + off_c[k]
+                    if 0 <= nr < rows and 0 <= nc < cols:
+                        flat = nr * cols + nc
+                        if m[flat] and labels[flat] == 0:
+                            labels[flat] = n
+                            queue[tail] = flat
                             tail += 1
     return labels_arr, n
 
@@ -134,21 +144,25 @@ cdef struct Field:
     double scale
 
 
-cdef double potential(const Field* f, const long long* path, Py_ssize_t n_path, double river,
+cdef double potential(const Field* f, const int* path, Py_ssize_t n_path, double river,
                       long long r, long long c) noexcept nogil:
     """The potential of cell (r, c): attraction, path penalty, teammates' repulsion, summed in
-    this order (mmpf_node.cpp's)."""
+    this order (mmpf_node.cpp's). ``path`` holds the descent's flat cells so far."""
     cdef double attract = 0.0
-    cdef Py_ssize_t j, q
+    cdef Py_ssize_t j, q, hits = 0
     cdef long long d, dis
-    cdef Py_ssize_t cell = r * f.cols + c, plane = f.rows * f.cols
+    cdef int cell = <int>(r * f.cols + c)
+    cdef Py_ssize_t plane = f.rows * f.cols
     for j in range(f.k):
         d = f.dist[j * plane + cell]
         if d >= 1 and f.gains[j] != 0.0:
             attract -= f.k_attract * f.gains[j] / <double>d
+    # counted first (a loop the compiler vectorises), then added one by one: the same float
+    # additions in the same order as adding at each visit
     for q in range(n_path):
-        if path[2 * q] == r and path[2 * q + 1] == c:
-            attract += river * PATH_PENALTY
+        hits += path[q] == cell
+    for q in range(hits):
+        attract += river * PATH_PENALTY
     for q in range(f.m):
         dis = abs(r - f.others[2 * q]) + abs(c - f.others[2 * q + 1])
         if <double>dis < f.radius_cells:
@@ -163,7 +177,7 @@ def descend(const int[:, :, ::1] dist, const double[::1] gains, double k_attract
     """MMPF's descent from (start_r, start_c): the last cell (row, col) of the path (see
     :mod:`mrexplore.strategies.mmpf`, steps 3 and 4)."""
     cdef Field f
-    cdef vector[long long] path  # (row, col) pairs
+    cdef vector[int] path  # flat cells row * cols + col (the grid is checked to fit an int)
     cdef Py_ssize_t n_path = 1, j, plane
     cdef double current = START_POTENTIAL, river = 1.0, best, pot
     cdef long long min_dis = START_MIN_DIS, r, c, nr, nc, best_r, best_c, d
@@ -172,6 +186,8 @@ def descend(const int[:, :, ::1] dist, const double[::1] gains, double k_attract
     f.rows, f.cols = dist.shape[1], dist.shape[2]
     if not (0 <= start_r < f.rows and 0 <= start_c < f.cols):
         raise ValueError(f"start cell ({start_r}, {start_c}) is outside the {f.rows} x {f.cols} grid")
+    if f.rows * f.cols > INT_MAX:
+        raise ValueError(f"a {f.rows} x {f.cols} grid has more cells than the descent can count")
     if gains.shape[0] != f.k or centres.shape[0] != f.k or free.shape[0] != f.rows \
             or free.shape[1] != f.cols:
         raise ValueError("dist, gains, centres and free disagree in shape")
@@ -183,13 +199,12 @@ def descend(const int[:, :, ::1] dist, const double[::1] gains, double k_attract
     f.free = &free[0, 0]
     f.k_attract, f.radius_cells, f.scale = k_attract, radius_cells, scale
     plane = f.rows * f.cols
-    path.resize(2 * (MAX_ITERATIONS + 2))
-    path[0] = start_r
-    path[1] = start_c
+    path.resize(MAX_ITERATIONS + 2)
+    path[0] = <int>(start_r * f.cols + start_c)
     with nogil:
         while iteration < MAX_ITERATIONS and min_dis > 1:
-            r = path[2 * n_path - 2]
-            c = path[2 * n_path - 1]
+            r = path[n_path - 1] // f.cols
+            c = path[n_path - 1] % f.cols
             best, best_r, best_c = NO_NEIGHBOUR, -1, -1
             for q in range(4):
                 nr = r + MMPF_DR[q]
@@ -200,16 +215,15 @@ def descend(const int[:, :, ::1] dist, const double[::1] gains, double k_attract
                 if pot < best:
                     best, best_r, best_c = pot, nr, nc
             if best_r >= 0 and current > best:
-                path[2 * n_path] = best_r
-                path[2 * n_path + 1] = best_c
+                path[n_path] = <int>(best_r * f.cols + best_c)
                 n_path += 1
                 current = best
             else:
                 river += 1.0
                 if refill:  # the raised penalty counts on the cell the descent stands on, too
                     current = potential(&f, &path[0], n_path, river, r, c)
-            r = path[2 * n_path - 2]
-            c = path[2 * n_path - 1]
+            r = path[n_path - 1] // f.cols
+            c = path[n_path - 1] % f.cols
             for j in range(f.k):
                 if f.gains[j] == 0.0:
                     continue  # a cluster left out for this robot
@@ -219,4 +233,4 @@ def descend(const int[:, :, ::1] dist, const double[::1] gains, double k_attract
                 if min_dis > d:
                     min_dis = d
             iteration += 1
-    return path[2 * n_path - 2], path[2 * n_path - 1]
+    return path[n_path - 1] // f.cols, path[n_path - 1] % f.cols
