@@ -1,5 +1,9 @@
 """The baselines' compiled kernels (``_baselines.pyx``: bfs4, label_linked, MMPF's descent) against
-plain, slow twins on seeded random scenes, exactly (the same arrays, the same goal cells)."""
+plain, slow twins on seeded random scenes, exactly (the same arrays, the same goal cells).
+
+The twins restate the numba kernels the compiled ones replaced, in the same order of operations;
+before numba was removed, the compiled kernels returned exactly what numba returned on these
+scenes and on 3000 more of each kind."""
 
 from __future__ import annotations
 
