@@ -116,7 +116,7 @@ def test_a_goal_on_the_team_map_is_driven_to_through_the_inverse_placement():
     assert placement.to_world(0, goal) == goal  # robot 1 is the reference
 
 
-def test_an_unplaced_robot_knows_only_its_own_map_pose_and_goal():
+def test_an_unplaced_robot_knows_its_own_map_and_reads_teammates_in_its_own_frame():
     poses = [Pose(1.0, -10.0, 0.0), Pose(-3.0, 5.0, 0.5)]
     view = View([LOWER[0], MIDDLE[0]], [LOWER[1], MIDDLE[1]], poses)
     placement = model(view, FRAMES)
@@ -125,14 +125,28 @@ def test_an_unplaced_robot_knows_only_its_own_map_pose_and_goal():
     obs = placement.observe(view, 5.0, 1)
     assert obs.me == 1 and obs.robot_maps[1] is MIDDLE[0] and obs.poses[1] == view.pose_list[1]
     assert obs.goals[1] == view.goal_list[1]
-    assert not np.any(obs.robot_maps[0] != UNKNOWN)  # robot 1's map: not known to it
-    assert obs.poses[0] == poses[0] and obs.goals[0] is None and obs.heard[0] == -math.inf
-    # its merged map is its own map (on a box that also holds robot 1's initial extent)
-    assert np.array_equal(obs.robot_map_on(1), obs.merged)
-    # robot 1, the reference, sees robot 2 as never heard too
+    assert not np.any(obs.robot_maps[0] != UNKNOWN)  # robot 1's map: not usable by it
+    # robot 1's pose and goal are heard (no radio limit), reported in robot 1's frame (the
+    # team's) and read as if in robot 2's own: moved by F_2 F_1^-1
+    misread = frames.compose(FRAMES[1], frames.inverse(FRAMES[0]))
+    want = frames.compose(misread, view.pose_list[0])
+    gx, gy = frames.apply(misread, 3.0, -8.0)
+    assert obs.heard[0] == 5.0
+    assert math.isclose(obs.poses[0].x, want.x, abs_tol=1e-9)
+    assert math.isclose(obs.poses[0].y, want.y, abs_tol=1e-9)
+    assert math.isclose(obs.goals[0].x, float(gx), abs_tol=1e-9)
+    assert math.isclose(obs.goals[0].y, float(gy), abs_tol=1e-9)
+    assert math.hypot(obs.poses[0].x - view.pose_list[0].x, obs.poses[0].y - view.pose_list[0].y) > 0.1
+    # its merged map is its own map where that is known, and every pose it is given lies on it
+    own = obs.robot_map_on(1)
+    assert np.array_equal(own[own != UNKNOWN], obs.merged[own != UNKNOWN])
+    assert all(obs.spec.contains_point(p.x, p.y) for p in obs.poses)
+    # robot 1, the reference, cannot use robot 2's map either, and reads its reports the same way
     ref = placement.observe(view, 5.0, 0)
-    assert not np.any(ref.robot_maps[1] != UNKNOWN) and ref.goals[1] is None
+    assert not np.any(ref.robot_maps[1] != UNKNOWN)
     assert ref.poses[0] == view.pose_list[0] and ref.goals[0] == view.goal_list[0]
+    back = frames.compose(frames.compose(FRAMES[0], frames.inverse(FRAMES[1])), view.pose_list[1])
+    assert math.isclose(ref.poses[1].x, back.x, abs_tol=1e-9) and ref.goals[1] is not None
 
 
 def test_warp_by_a_quarter_turn_is_exact():

@@ -10,7 +10,8 @@ motionmodel.cpp, with the seed's ``srr srt str stt``), the scan matcher of
 likelihood field is refreshed when the robot publishes its map), and the scan is integrated at the
 believed pose. Between scans the believed pose follows the true motion exactly (odometry's error
 is drawn per integrated scan, as gmapping draws it per processed scan). The robot's map frame is
-the world frame when the starts are known, else its start pose (``merge.known_starts``).
+the world frame (the starts are known: drift together with ``merge.known_starts=false`` is
+refused for now).
 """
 
 from __future__ import annotations

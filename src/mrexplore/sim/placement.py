@@ -27,10 +27,15 @@ Off by default (``merge.known_starts`` true: the start transforms are known, the
   the last estimation) is robot 0's map and every placed robot's map warped by its ``E_i``
   (nearest neighbour), merged by the cell-wise maximum (thesis 4.4). A placed robot knows the
   team map, and of each placed robot (itself included) its warped map, its pose ``E_j(pose_j)``,
-  its goal ``E_j(goal_j)`` and status. An unplaced robot knows only its own map, pose, goal and
-  status, in its own frame (held in the world frame, as mapping holds it); of every robot it
-  cannot place with it (for a placed robot: the unplaced ones) it knows what the radio model
-  shows of a teammate never heard: an unknown map on its initial extent, its start pose, no goal.
+  its goal ``E_j(goal_j)`` and status. An unplaced robot knows its own map, pose, goal and
+  status, in its own frame (held in the world frame, as mapping holds it). Communication is not
+  limited, so every robot hears every teammate's pose, goal and status; of a robot it cannot
+  place with itself (for a placed robot: the unplaced ones; for an unplaced one: all others) it
+  cannot use the map, and it reads the pose and goal, which that robot reports in its own
+  working frame, as if they were in its own (:meth:`PlacementModel.misread`): right when the
+  two frames happen to agree, wrong by the frames' offset otherwise, as for a node without the
+  transform between them. (With the teammates' goals unheard, CFE's staggered start, which
+  waits for teammates' goals, would keep unplaced robots waiting for ever.)
 * **Goals.** A goal ``g`` that a placed robot ``i``'s strategy instance picks on the team map is
   driven to at ``E_i^-1(g)`` in the world: a wrong placement sends the robot to the wrong place,
   as it would in reality. An unplaced robot's goals are in its own frame, unchanged.
@@ -183,6 +188,18 @@ class PlacementModel:
         x, y = frames.apply(frames.inverse(e), goal[0], goal[1])
         return Point(float(x), float(y))
 
+    def misread(self, me: int, j: int) -> Pose:
+        """Where robot ``me`` puts what robot ``j`` reports (world -> world), when it cannot
+        place ``j`` with itself: ``j`` reports its pose and goal in its working frame (the
+        team's, robot 0's, once placed; else its own), and ``me``, knowing no transform between
+        the two, reads them as if in its own working frame."""
+        def working(k: int) -> Pose:
+            return self.frames[0] if self.placed(k) else self.frames[k]
+
+        e = self.transforms[j]
+        reported = IDENTITY if e is None else e  # the team puts j's world-held pose at E_j
+        return frames.compose(frames.compose(working(me), frames.inverse(working(j))), reported)
+
     def observe(self, view: TeamView, t: float, me: int) -> Observation:
         """What robot ``me`` knows at ``t`` [s] (the rules: the module docstring)."""
         maps, specs = list(view.published_maps()), list(view.published_specs())
@@ -190,6 +207,7 @@ class PlacementModel:
         alive = tuple(view.alive())
         me_placed = self.placed(me)
         known: list[tuple] = []  # (map, spec, pose, goal, status, heard) of each robot
+        unseen: list[tuple[np.ndarray, GridSpec]] = []
         for j, (e, warped) in enumerate(zip(self.transforms, self.warped, strict=True)):
             if j == me and not me_placed:  # its own frame
                 known.append((maps[j], specs[j], poses[j], goals[j], statuses[j], t))
@@ -201,13 +219,20 @@ class PlacementModel:
                         gx, gy = frames.apply(e, goal.x, goal.y)
                         goal = Point(float(gx), float(gy))
                 known.append((*warped, pose, goal, statuses[j], t))
-            else:  # a robot it cannot place with itself: as a teammate never heard
-                known.append((*self.blank[j], self.start_poses[j], None, self.start_statuses[j], -math.inf))
+            else:  # a robot it cannot place with itself: heard, but read in the wrong frame
+                m = self.misread(me, j)
+                pose, goal = frames.compose(m, poses[j]), goals[j]
+                if goal is not None:
+                    gx, gy = frames.apply(m, goal.x, goal.y)
+                    goal = Point(float(gx), float(gy))
+                extent = warped_spec(specs[j], m, self.lattice)
+                blank = np.full(extent.shape, UNKNOWN, dtype=np.int8)
+                known.append((blank, extent, pose, goal, statuses[j], t))
+                unseen.append((blank, extent))
         out_maps, out_specs, out_poses, out_goals, out_statuses, heard = zip(*known, strict=True)
-        # as the radio model's merge: the robots it knows, and the initial extents of the others
-        # (so that every pose it is given lies on its merged map)
+        # as the radio model's merge: the robots it knows, and unknown extents where it puts the
+        # others (so that every pose it is given lies on its merged map)
         base = [(self.team, self.team_spec)] if me_placed else [(maps[me], specs[me])]
-        unseen = [self.blank[j] for j, h in enumerate(heard) if h == -math.inf]
         if unseen:
             parts = base + unseen
             merged, merged_spec = merge_aligned([g for g, _ in parts], [sp for _, sp in parts])
