@@ -329,7 +329,8 @@ def rank(
     for k, (col, row) in enumerate(order):
         ig = targets[(col, row)]
         x, y = spec.point_of(row, col)
-        if straight is not None:
+        if field is None:
+            assert straight is not None
             free, nonfree, oob = straight[k]
         else:
             if not np.isfinite(field[0][row, col]):
