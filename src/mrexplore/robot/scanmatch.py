@@ -16,7 +16,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import ndimage
 
 from mrexplore.grid import GridSpec, Pose
 
@@ -35,6 +34,8 @@ def likelihood_field(logodds: np.ndarray, resolution: float, sigma: float) -> np
     occupied = logodds > 0.0
     if not occupied.any():
         return np.zeros(logodds.shape, dtype=np.float32)
+    from scipy import ndimage  # here: importing it costs every run 0.2 s, drift or not
+
     d = ndimage.distance_transform_edt(~occupied) * resolution
     return np.exp(-(d * d) / (2.0 * sigma * sigma)).astype(np.float32)
 

@@ -32,7 +32,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.sparse.csgraph import connected_components
 
 from mrexplore.config import CommsConfig
 from mrexplore.grid import UNKNOWN, GridSpec, Point, Pose
@@ -81,6 +80,8 @@ def reach(linked: np.ndarray, relay: bool) -> np.ndarray:
     """bool (n, n): whom each robot reaches, by relay through its connected component or directly."""
     if not relay:
         return linked.copy()
+    from scipy.sparse.csgraph import connected_components  # here: only runs with comms pay for it
+
     _, label = connected_components(linked, directed=False)
     out = label[:, None] == label[None, :]
     np.fill_diagonal(out, False)

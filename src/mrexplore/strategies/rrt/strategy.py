@@ -26,7 +26,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy import ndimage
 
 from mrexplore.grid import FREE, GridSpec, Point
 from mrexplore.params import ParameterError, param
@@ -204,6 +203,8 @@ class RRTExploration:
         cell = spec.cell_of(point[0], point[1])
         if not spec.contains_cell(*cell) or grid[cell] == FREE or not (grid == FREE).any():
             return point
+        from scipy import ndimage  # here: a start off the free cells is rare, the import is 0.2 s
+
         _, (rows, cols) = ndimage.distance_transform_edt(grid != FREE, return_indices=True)
         return np.array(spec.point_of(rows[cell], cols[cell]), dtype=float)
 
