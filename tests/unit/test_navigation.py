@@ -215,3 +215,32 @@ def test_unknown_space_is_traversable(room):
     navigator.send_goal(Point(3.2, 2.3), Pose(0.5, 0.5, 0.0), 0.0)
     navigator.step(Pose(0.5, 0.5, 0.0), 0.0, [], False)
     assert navigator.status == GoalStatus.ACTIVE
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_global_costmap_kept_up_to_date_by_scans_equals_one_built_anew(seed):
+    # scans mark and clear the laser layer near the robot; the navigator then recomputes its
+    # global costmap only near them: it must equal the costmap of a navigator building it whole
+    from mrexplore.grid import GridSpec
+
+    rng = np.random.default_rng(seed)
+    spec = GridSpec(rows=240, cols=260, resolution=0.05, origin_x=-6.0, origin_y=-5.0)
+    grid = np.where(rng.random(spec.shape) < 0.003, OCCUPIED, 0).astype(np.int8)
+    grid[rng.random(spec.shape) < 0.05] = UNKNOWN
+    kept = Navigator(spec, ROBOT, NAV)
+    kept.update_map(grid)
+    kept._costmap(spec)  # built whole once
+    for _ in range(int(rng.integers(1, 5))):
+        sensor = (float(rng.uniform(-6.0, 7.0)), float(rng.uniform(-5.0, 7.0)))
+        angles = rng.uniform(-np.pi, np.pi, 200)
+        ranges = rng.uniform(0.2, 5.0, 200)
+        points = np.stack([sensor[0] + ranges * np.cos(angles), sensor[1] + ranges * np.sin(angles)], 1)
+        kept.observe(Pose(*sensor, 0.0), sensor, points, np.ones(200, dtype=bool))
+        if rng.random() < 0.5:
+            kept._costmap(spec)  # sometimes a plan in between
+    anew = Navigator(spec, ROBOT, NAV)
+    anew.update_map(grid)
+    anew.laser[...] = kept.laser
+    got, want = kept._costmap(spec), anew._costmap(spec)
+    assert np.array_equal(got, want)
+    assert np.any(kept.laser)  # the scans marked something

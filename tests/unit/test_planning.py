@@ -11,7 +11,15 @@ from reference import costmap_reference, dijkstra_reference
 
 from mrexplore.config import NavConfig
 from mrexplore.grid import FREE, OCCUPIED, UNKNOWN
-from mrexplore.robot.planning import clearance, costmap, dijkstra, distance_field, extract_path, plan
+from mrexplore.robot.planning import (
+    clearance,
+    costmap,
+    dijkstra,
+    distance_field,
+    extract_path,
+    plan,
+    update_costmap,
+)
 
 NAV = NavConfig()
 RADIUS = 0.18
@@ -296,3 +304,28 @@ def test_nearest_in_labels_equals_the_whole_grid_search_and_sort(seed):
     np.testing.assert_array_equal(got[0], d[first])
     np.testing.assert_array_equal(got[1], labs[first])
     np.testing.assert_array_equal(got[2], flat[first])
+
+
+@pytest.mark.parametrize("seed", range(30))
+def test_costmap_updated_in_a_box_equals_the_whole_costmap(seed):
+    # walls and unknown cells change inside a box (a laser scan's reach); the update recomputes
+    # only the cells near the box and must give the whole costmap's values, bit for bit
+    rng = np.random.default_rng(seed)
+    nav = NavConfig()
+    # grids large enough that the window is computed alone (small ones are done whole)
+    rows, cols = (int(v) for v in rng.integers(5, 160, 2)) if seed < 5 else (
+        int(v) for v in rng.integers(150, 300, 2))
+    occ = (0.001, 0.004, 0.02)[seed % 3]  # sparse walls: nearest ones up to the inflation's reach
+    before = rng.choice(np.array([FREE, OCCUPIED, UNKNOWN], dtype=np.int8), size=(rows, cols),
+                        p=(0.96 - occ, occ, 0.04))
+    after = before.copy()
+    r0, c0 = int(rng.integers(-10, rows)), int(rng.integers(-10, cols))
+    r1, c1 = r0 + int(rng.integers(0, 30)), c0 + int(rng.integers(0, 30))
+    box = after[max(r0, 0):max(r1 + 1, 0), max(c0, 0):max(c1 + 1, 0)]
+    box[...] = rng.choice(np.array([FREE, OCCUPIED, UNKNOWN], dtype=np.int8), size=box.shape,
+                          p=(0.9, 0.05, 0.05))
+    old = costmap(before, 0.05, 0.18, nav)
+    got = update_costmap(old, after, 0.05, 0.18, nav, (r0, r1), (c0, c1))
+    want = costmap(after, 0.05, 0.18, nav)
+    assert got.shape == want.shape and np.array_equal(got, want)
+    assert np.array_equal(old, costmap(before, 0.05, 0.18, nav))  # the old costmap is left alone

@@ -48,7 +48,7 @@ from mrexplore.robot.local_costmap import LETHAL, LocalCostmap
 from mrexplore.robot.local_planner import TrajectoryPlanner
 from mrexplore.robot.mapping import snapped_box
 from mrexplore.robot.merge import lattice_offset, overlap, paste, union_spec
-from mrexplore.robot.planning import costmap, plan
+from mrexplore.robot.planning import costmap, plan, update_costmap
 from mrexplore.robot.status import GoalStatus
 
 __all__ = ["STOP", "Command", "Navigator", "wrap"]
@@ -77,6 +77,9 @@ class Navigator:
         self.map_spec: GridSpec = spec  # geometry of ``map``
         self.cost: np.ndarray | None = None
         self.cost_spec: GridSpec | None = None  # geometry of ``cost``
+        # the box (x0, y0, x1, y1) [m] where laser scans changed the obstacle layer since ``cost``
+        # was built (None: nowhere); a new static map discards ``cost`` instead
+        self.cost_dirty: tuple[float, float, float, float] | None = None
         self.plan_spec: GridSpec = spec  # geometry of ``path_cells``
         # cells whose centre lies within (radius + res / 2) of a cell centre: a wall there is lethal
         reach = int(math.ceil(robot.radius / spec.resolution + 0.5))
@@ -174,7 +177,12 @@ class Navigator:
         s, cfg = self.spec, self.local
         _rollout.update_obstacles(self.laser, s.origin_x, s.origin_y, s.resolution, float(sensor[0]),
                                   float(sensor[1]), pts, cfg.obstacle_range, cfg.raytrace_range)
-        self.cost = None
+        if self.cost is not None:  # marking and clearing stay within their ranges of the sensor
+            reach = max(cfg.obstacle_range, cfg.raytrace_range) + 2.0 * s.resolution
+            box = (sensor[0] - reach, sensor[1] - reach, sensor[0] + reach, sensor[1] + reach)
+            d = self.cost_dirty
+            self.cost_dirty = box if d is None else (min(d[0], box[0]), min(d[1], box[1]),
+                                                     max(d[2], box[2]), max(d[3], box[3]))
 
     def _lethal_on(self, cells: np.ndarray) -> bool:
         """True if any of ``cells`` (n, 2) of the plan's grid lies closer than the robot radius to
@@ -202,18 +210,29 @@ class Navigator:
 
     def _costmap(self, spec: GridSpec) -> np.ndarray:
         """The global costmap on ``spec``: static layer (own map, unknown beyond it) with the laser
-        obstacle layer, inflated."""
-        if self.cost is None or self.cost_spec != spec:
-            assert self.map is not None
-            grid = self.map if spec == self.map_spec else paste(self.map, self.map_spec, spec, UNKNOWN)
-            shared = overlap(self.spec, spec)
-            if shared is not None:
-                marked = self.laser[shared[1]] == LETHAL
-                if marked.any():
-                    grid = grid.copy() if grid is self.map else grid
-                    grid[shared[0]][marked] = OCCUPIED
+        obstacle layer, inflated. When only laser scans changed it since it was built, only the
+        cells within the inflation's reach of the changed box are computed again
+        (:func:`mrexplore.robot.planning.update_costmap`: the same values)."""
+        if self.cost is not None and self.cost_spec == spec and self.cost_dirty is None:
+            return self.cost
+        assert self.map is not None
+        grid = self.map if spec == self.map_spec else paste(self.map, self.map_spec, spec, UNKNOWN)
+        shared = overlap(self.spec, spec)
+        if shared is not None:
+            marked = self.laser[shared[1]] == LETHAL
+            if marked.any():
+                grid = grid.copy() if grid is self.map else grid
+                grid[shared[0]][marked] = OCCUPIED
+        if self.cost is not None and self.cost_spec == spec and self.cost_dirty is not None:
+            x0, y0, x1, y1 = self.cost_dirty
+            r0, c0 = spec.cell_of(x0, y0)
+            r1, c1 = spec.cell_of(x1, y1)
+            self.cost = update_costmap(self.cost, grid, spec.resolution, self.robot.radius,
+                                       self.nav, (r0, r1), (c0, c1))
+        else:
             self.cost = costmap(grid, spec.resolution, self.robot.radius, self.nav)
             self.cost_spec = spec
+        self.cost_dirty = None
         return self.cost
 
     def _plan(self, pose: Pose, teammates: list[tuple[float, float]]) -> bool:

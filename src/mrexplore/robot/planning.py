@@ -75,6 +75,34 @@ def costmap(grid: np.ndarray, resolution: float, radius: float, nav: NavConfig) 
     return _kernels.navfn_costmap(np.ascontiguousarray(grid, dtype=np.int8), known, unknown, reach)
 
 
+def update_costmap(cost: np.ndarray, grid: np.ndarray, resolution: float, radius: float,
+                   nav: NavConfig, rows: tuple[int, int], cols: tuple[int, int]) -> np.ndarray:
+    """:func:`costmap` of ``grid`` when only cells within ``rows`` x ``cols`` (inclusive cell
+    ranges, may reach past the grid) differ from the grid ``cost`` was made from: a new array
+    with the cells within the tables' ``reach`` of that box computed again, from the grid within
+    ``2 reach`` of it, and ``cost``'s values elsewhere.
+
+    A cell's cost depends only on its own state and on the occupied cells within ``reach`` of
+    it (farther distances all read the tables' last entry), and :func:`costmap` sees nothing
+    past a grid's edge: so the window gives every recomputed cell the value the whole grid
+    would, and no other cell's value changes. A box covering most of the grid is done whole.
+    """
+    reach = cost_tables(resolution, radius, nav)[2]
+    n_rows, n_cols = grid.shape
+    r0, r1 = max(rows[0] - reach, 0), min(rows[1] + reach, n_rows - 1)
+    c0, c1 = max(cols[0] - reach, 0), min(cols[1] + reach, n_cols - 1)
+    if r1 < r0 or c1 < c0:
+        return cost  # the box lies off the grid: nothing of it changed
+    i0, i1 = max(r0 - reach, 0), min(r1 + reach, n_rows - 1)
+    j0, j1 = max(c0 - reach, 0), min(c1 + reach, n_cols - 1)
+    if 2 * (i1 - i0 + 1) * (j1 - j0 + 1) > grid.size:
+        return costmap(grid, resolution, radius, nav)
+    part = costmap(grid[i0:i1 + 1, j0:j1 + 1], resolution, radius, nav)
+    out = cost.copy()
+    out[r0:r1 + 1, c0:c1 + 1] = part[r0 - i0:r1 - i0 + 1, c0 - j0:c1 - j0 + 1]
+    return out
+
+
 def cost_tables(resolution: float, radius: float, nav: NavConfig) -> tuple[np.ndarray, np.ndarray, int]:
     """The costs of a known and of an unknown cell by squared distance [cells^2] to the nearest
     occupied cell, ``0 .. reach^2``, then one entry for every farther cell; and ``reach`` [cells].
