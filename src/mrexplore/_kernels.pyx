@@ -886,3 +886,102 @@ def cfe_path_lengths(const signed char[:, ::1] grid, cnp.int64_t r0, cnp.int64_t
             out[g, 1] = 0.0 + _pairwise_sum(nonfree.data(), nonfree.size())
             out[g, 2] = 0.0 + _pairwise_sum(oob.data(), oob.size())
     return out_arr
+
+
+# plan_cells' search state, kept between calls so that a search touches only the cells it
+# reaches: a cell's entry is valid when its stamp is the current search's (no whole-grid fill)
+cdef vector[double] _plan_dist
+cdef vector[cnp.int64_t] _plan_parent
+cdef vector[unsigned int] _plan_seen  # stamp: dist and parent hold this search's values
+cdef vector[unsigned int] _plan_done  # stamp: settled in this search
+cdef unsigned int _plan_stamp = 0
+
+
+def plan_cells(const double[:, ::1] cost, Py_ssize_t start_r, Py_ssize_t start_c,
+               Py_ssize_t goal_r, Py_ssize_t goal_c):
+    """:func:`dijkstra` from the start to the goal and the path back along its parents
+    (:func:`mrexplore.robot.planning.plan`): the same pushes and pops in the same order, so the
+    same path, without allocating or filling whole-grid arrays (the search state is kept between
+    calls and stamped per search). Runs with the GIL held: the kept state is not shared between
+    threads.
+
+    Returns:
+        int64 (n, 2) cells ``(row, col)`` from the start to the goal; (0, 2) when the goal is not
+        reached.
+    """
+    global _plan_stamp
+    cdef Py_ssize_t rows = cost.shape[0], cols = cost.shape[1], n = rows * cols, i
+    cdef int dr[8]
+    cdef int dc[8]
+    cdef double step[8]
+    cdef int k
+    cdef Py_ssize_t r, c, nr, nc, flat, nflat, goal = goal_r * cols + goal_c
+    cdef double d, nd, w
+    cdef unsigned int stamp
+    cdef priority_queue[Entry] queue
+    cdef vector[cnp.int64_t] path
+    cdef bint reached = False
+    if <Py_ssize_t>_plan_seen.size() < n:
+        _plan_dist.resize(n)
+        _plan_parent.resize(n)
+        _plan_seen.assign(n, 0)
+        _plan_done.assign(n, 0)
+    _plan_stamp += 1
+    if _plan_stamp == 0:  # the stamps wrapped round: start them afresh
+        for i in range(<Py_ssize_t>_plan_seen.size()):
+            _plan_seen[i] = 0
+            _plan_done[i] = 0
+        _plan_stamp = 1
+    stamp = _plan_stamp
+    dr[:] = [-1, -1, -1, 0, 0, 1, 1, 1]
+    dc[:] = [-1, 0, 1, -1, 1, -1, 0, 1]
+    step[:] = [sqrt(2.0), 1.0, sqrt(2.0), 1.0, 1.0, sqrt(2.0), 1.0, sqrt(2.0)]
+    flat = start_r * cols + start_c
+    _plan_dist[flat] = 0.0
+    _plan_parent[flat] = -1
+    _plan_seen[flat] = stamp
+    queue.push(Entry(-0.0, flat))
+    while not queue.empty():
+        d = -queue.top().first
+        flat = queue.top().second
+        queue.pop()
+        if _plan_done[flat] == stamp:
+            continue
+        _plan_done[flat] = stamp
+        r = flat // cols
+        c = flat - r * cols
+        if r == goal_r and c == goal_c:
+            reached = True
+            break
+        for k in range(8):
+            nr = r + dr[k]
+            nc = c + dc[k]
+            if nr < 0 or nr >= rows or nc < 0 or nc >= cols:
+                continue
+            nflat = nr * cols + nc
+            if _plan_done[nflat] == stamp:
+                continue
+            w = cost[nr, nc]
+            if not (w < INFINITY):
+                continue
+            nd = d + w * step[k]
+            # dijkstra's ``nd < dist`` with dist = inf where this search has not been
+            if nd < (_plan_dist[nflat] if _plan_seen[nflat] == stamp else INFINITY):
+                _plan_dist[nflat] = nd
+                _plan_parent[nflat] = flat
+                _plan_seen[nflat] = stamp
+                queue.push(Entry(-nd, nflat))
+    out = np.zeros((0, 2), dtype=np.int64)
+    if not reached and not (_plan_seen[goal] == stamp and _plan_dist[goal] < INFINITY):
+        return out
+    flat = goal
+    path.push_back(flat)
+    while _plan_seen[flat] == stamp and _plan_parent[flat] >= 0:
+        flat = _plan_parent[flat]
+        path.push_back(flat)
+    out = np.empty((path.size(), 2), dtype=np.int64)
+    cdef cnp.int64_t[:, ::1] o = out
+    for i in range(<Py_ssize_t>path.size()):
+        o[i, 0] = path[path.size() - 1 - i] // cols
+        o[i, 1] = path[path.size() - 1 - i] % cols
+    return out

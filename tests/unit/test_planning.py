@@ -329,3 +329,23 @@ def test_costmap_updated_in_a_box_equals_the_whole_costmap(seed):
     want = costmap(after, 0.05, 0.18, nav)
     assert got.shape == want.shape and np.array_equal(got, want)
     assert np.array_equal(old, costmap(before, 0.05, 0.18, nav))  # the old costmap is left alone
+
+
+def test_compiled_plan_equals_dijkstra_and_extract_path_over_many_searches():
+    # one search after another (the kept state is stamped per search), grids growing and
+    # shrinking, integer costs (many equal-cost paths: the parents must be the same), walls
+    from mrexplore import _kernels
+
+    rng = np.random.default_rng(11)
+    for trial in range(120):
+        rows, cols = (int(v) for v in rng.integers(1, 60, 2))
+        cost = rng.integers(1, 4, size=(rows, cols)).astype(np.float64)
+        cost[rng.random((rows, cols)) < rng.uniform(0.0, 0.4)] = np.inf
+        start = (int(rng.integers(0, rows)), int(rng.integers(0, cols)))
+        goal = (int(rng.integers(0, rows)), int(rng.integers(0, cols)))
+        got = _kernels.plan_cells(cost, *start, *goal)
+        dist, parent = dijkstra(cost, start, goal)
+        if not np.isfinite(dist[goal]):
+            assert got.shape == (0, 2), trial
+        else:
+            assert np.array_equal(got, extract_path(parent, cols, goal)), trial

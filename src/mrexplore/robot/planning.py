@@ -195,7 +195,7 @@ def plan(cost: np.ndarray, start: tuple[int, int], goal: tuple[int, int]) -> np.
     rows, cols = cost.shape
     if not (0 <= goal[0] < rows and 0 <= goal[1] < cols) or not np.isfinite(cost[goal]):
         return None
-    dist, parent = dijkstra(cost, start, goal)
-    if not np.isfinite(dist[goal]):
-        return None
-    return extract_path(parent, cols, goal)
+    # dijkstra and extract_path in one compiled call that touches only the cells it reaches
+    cells = _kernels.plan_cells(np.ascontiguousarray(cost, dtype=np.float64), start[0], start[1],
+                                goal[0], goal[1])
+    return cells if len(cells) else None
