@@ -222,6 +222,15 @@ def integrate_scan(float[:, ::1] logodds, double px, double py, const double[::1
 
 ctypedef pair[double, Py_ssize_t] Entry
 
+# the 8-connected searches' neighbours (row, col offsets) and step lengths [cells], in the order
+# they are relaxed (dijkstra, plan_cells and nearest_in_labels share them)
+cdef int _DR[8]
+cdef int _DC[8]
+cdef double _STEP[8]
+_DR[:] = [-1, -1, -1, 0, 0, 1, 1, 1]
+_DC[:] = [-1, 0, 1, -1, 1, -1, 0, 1]
+_STEP[:] = [sqrt(2.0), 1.0, sqrt(2.0), 1.0, 1.0, sqrt(2.0), 1.0, sqrt(2.0)]
+
 
 def dijkstra(const double[:, ::1] cost, Py_ssize_t start_r, Py_ssize_t start_c, Py_ssize_t goal_r,
              Py_ssize_t goal_c, const int[:, ::1] labels, int max_labels):
@@ -236,16 +245,10 @@ def dijkstra(const double[:, ::1] cost, Py_ssize_t start_r, Py_ssize_t start_c, 
     cdef long long[::1] parent = parent_arr
     cdef unsigned char[:, ::1] done = done_arr
     cdef unsigned char[::1] seen = seen_arr
-    cdef int dr[8]
-    cdef int dc[8]
-    cdef double step[8]
     cdef int k, lab, n_seen = 0
     cdef Py_ssize_t r, c, nr, nc, flat
     cdef double d, nd, w
     cdef priority_queue[Entry] queue
-    dr[:] = [-1, -1, -1, 0, 0, 1, 1, 1]
-    dc[:] = [-1, 0, 1, -1, 1, -1, 0, 1]
-    step[:] = [sqrt(2.0), 1.0, sqrt(2.0), 1.0, 1.0, sqrt(2.0), 1.0, sqrt(2.0)]
     dist[start_r, start_c] = 0.0
     queue.push(Entry(-0.0, start_r * cols + start_c))
     with nogil:
@@ -268,14 +271,14 @@ def dijkstra(const double[:, ::1] cost, Py_ssize_t start_r, Py_ssize_t start_c, 
                     if n_seen >= max_labels:
                         break
             for k in range(8):
-                nr = r + dr[k]
-                nc = c + dc[k]
+                nr = r + _DR[k]
+                nc = c + _DC[k]
                 if nr < 0 or nr >= rows or nc < 0 or nc >= cols or done[nr, nc]:
                     continue
                 w = cost[nr, nc]
                 if not (w < INFINITY):
                     continue
-                nd = d + w * step[k]
+                nd = d + w * _STEP[k]
                 if nd < dist[nr, nc]:
                     dist[nr, nc] = nd
                     parent[nr * cols + nc] = flat
@@ -603,16 +606,10 @@ def nearest_in_labels(const double[:, ::1] cost, Py_ssize_t start_r, Py_ssize_t 
     cdef vector[double] dist
     cdef vector[unsigned char] done, seen
     cdef vector[Py_ssize_t] touched, best
-    cdef int dr[8]
-    cdef int dc[8]
-    cdef double step[8]
     cdef int k, lab, n_seen = 0, n_out = 0
     cdef Py_ssize_t r, c, nr, nc, flat, nflat
     cdef double d, nd, w
     cdef priority_queue[Entry] queue
-    dr[:] = [-1, -1, -1, 0, 0, 1, 1, 1]
-    dc[:] = [-1, 0, 1, -1, 1, -1, 0, 1]
-    step[:] = [sqrt(2.0), 1.0, sqrt(2.0), 1.0, 1.0, sqrt(2.0), 1.0, sqrt(2.0)]
     with nogil:
         dist.assign(rows * cols, INFINITY)
         done.assign(rows * cols, 0)
@@ -638,15 +635,15 @@ def nearest_in_labels(const double[:, ::1] cost, Py_ssize_t start_r, Py_ssize_t 
                     if n_seen >= max_labels:
                         break
             for k in range(8):
-                nr = r + dr[k]
-                nc = c + dc[k]
+                nr = r + _DR[k]
+                nc = c + _DC[k]
                 nflat = nr * cols + nc
                 if nr < 0 or nr >= rows or nc < 0 or nc >= cols or done[nflat]:
                     continue
                 w = cost[nr, nc]
                 if not (w < INFINITY):
                     continue
-                nd = d + w * step[k]
+                nd = d + w * _STEP[k]
                 if nd < dist[nflat]:
                     if dist[nflat] == INFINITY:
                         touched.push_back(nflat)
@@ -911,9 +908,6 @@ def plan_cells(const double[:, ::1] cost, Py_ssize_t start_r, Py_ssize_t start_c
     """
     global _plan_stamp
     cdef Py_ssize_t rows = cost.shape[0], cols = cost.shape[1], n = rows * cols, i
-    cdef int dr[8]
-    cdef int dc[8]
-    cdef double step[8]
     cdef int k
     cdef Py_ssize_t r, c, nr, nc, flat, nflat, goal = goal_r * cols + goal_c
     cdef double d, nd, w
@@ -933,9 +927,6 @@ def plan_cells(const double[:, ::1] cost, Py_ssize_t start_r, Py_ssize_t start_c
             _plan_done[i] = 0
         _plan_stamp = 1
     stamp = _plan_stamp
-    dr[:] = [-1, -1, -1, 0, 0, 1, 1, 1]
-    dc[:] = [-1, 0, 1, -1, 1, -1, 0, 1]
-    step[:] = [sqrt(2.0), 1.0, sqrt(2.0), 1.0, 1.0, sqrt(2.0), 1.0, sqrt(2.0)]
     flat = start_r * cols + start_c
     _plan_dist[flat] = 0.0
     _plan_parent[flat] = -1
@@ -954,8 +945,8 @@ def plan_cells(const double[:, ::1] cost, Py_ssize_t start_r, Py_ssize_t start_c
             reached = True
             break
         for k in range(8):
-            nr = r + dr[k]
-            nc = c + dc[k]
+            nr = r + _DR[k]
+            nc = c + _DC[k]
             if nr < 0 or nr >= rows or nc < 0 or nc >= cols:
                 continue
             nflat = nr * cols + nc
@@ -964,7 +955,7 @@ def plan_cells(const double[:, ::1] cost, Py_ssize_t start_r, Py_ssize_t start_c
             w = cost[nr, nc]
             if not (w < INFINITY):
                 continue
-            nd = d + w * step[k]
+            nd = d + w * _STEP[k]
             # dijkstra's ``nd < dist`` with dist = inf where this search has not been
             if nd < (_plan_dist[nflat] if _plan_seen[nflat] == stamp else INFINITY):
                 _plan_dist[nflat] = nd

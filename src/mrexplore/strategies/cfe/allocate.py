@@ -161,6 +161,9 @@ def path_lengths(
 ) -> tuple[float, float, float]:
     """Path length [cells] of the straight line from ``start`` to ``goal``, split by cell class.
 
+    The rule as written; :func:`rank` reads the same values for all its targets at once from
+    ``_kernels.cfe_path_lengths`` (``tests/strategies/test_cfe_compiled.py`` holds the two equal).
+
     Args:
         grid: int8 (rows, cols) merged map.
         start, goal: ``(row, col)`` cells (the start may lie off the grid).

@@ -67,6 +67,9 @@ def gradient_walk(
 ) -> tuple[int, int] | None:
     """The original's ``isFrontier`` walk from ``(row, col)`` along ``angle``.
 
+    The rule as written; :func:`check_against_maps` runs it, with :func:`excluded`, compiled
+    (``_kernels.cfe_check``, held equal to these two by ``tests/strategies/test_cfe_compiled.py``).
+
     Args:
         magnitude: float (rows, cols) Sobel magnitude of the robot's map.
         row, col: the centroid's cell (inside the map).
