@@ -135,6 +135,67 @@ def cast_rays(const unsigned char[:, ::1] blocked, const float[:, ::1] clear, do
 cdef double AT_RANGE = 1e-9
 
 
+cdef void integrate_beam(float* lp, Py_ssize_t rows, Py_ssize_t cols, double px, double py,
+                         double dx, double dy, double r, bint hit, double extension, double l_hit,
+                         double l_miss, double l_clamp) noexcept nogil:
+    """One beam of :func:`integrate_scan` (``r`` finite, [cells]; direction ``(dx, dy)``)."""
+    cdef Py_ssize_t row = <Py_ssize_t>floor(py), col = <Py_ssize_t>floor(px), idx, step_i
+    cdef Py_ssize_t left_c, left_r
+    cdef int step_c, step_r
+    cdef double t_x, t_y, dt_x, dt_y, value, t_cur, t_next, r_lo, r_hi
+    cdef float old
+    step_c = 1 if dx > 0 else -1
+    step_r = 1 if dy > 0 else -1
+    step_i = step_r * cols
+    idx = row * cols + col
+    t_x = first_boundary(px, dx)
+    t_y = first_boundary(py, dy)
+    dt_x = fabs(1.0 / dx) if dx != 0 else INFINITY
+    dt_y = fabs(1.0 / dy) if dy != 0 else INFINITY
+    t_cur = 0.0
+    r_lo = r - AT_RANGE if hit else INFINITY
+    r_hi = r + extension if hit else r
+    if not (0 <= row < rows and 0 <= col < cols):
+        return
+    # cells left before the walk would leave the grid, per axis: one integer test per
+    # step instead of four bounds checks
+    left_c = cols - 1 - col if step_c > 0 else col
+    left_r = rows - 1 - row if step_r > 0 else row
+    while True:
+        old = lp[idx]
+        if old != old:  # never observed
+            old = 0.0
+        t_next = t_x if t_x < t_y else t_y
+        if (t_cur >= r_lo and t_cur > 0.0) or t_next > r_hi:
+            if hit:
+                value = old + l_hit
+                lp[idx] = value if value < l_clamp else l_clamp
+            return
+        value = old - l_miss
+        lp[idx] = value if value > -l_clamp else -l_clamp
+        t_cur = t_next
+        if t_x < t_y:
+            if left_c == 0:
+                return
+            left_c -= 1
+            idx += step_c
+            t_x += dt_x
+        elif t_y < t_x:
+            if left_r == 0:
+                return
+            left_r -= 1
+            idx += step_i
+            t_y += dt_y
+        else:
+            if left_c == 0 or left_r == 0:
+                return
+            left_c -= 1
+            left_r -= 1
+            idx += step_c + step_i
+            t_x += dt_x
+            t_y += dt_y
+
+
 def integrate_scan(float[:, ::1] logodds, double px, double py, const double[::1] angles,
                    const double[::1] ranges, const unsigned char[::1] marks, double extension,
                    double l_hit, double l_miss, double l_clamp):
@@ -148,76 +209,72 @@ def integrate_scan(float[:, ::1] logodds, double px, double py, const double[::1
     holding its end point (gmapping's truncated reading). Values are clamped to ``[-l_clamp,
     l_clamp]``; a ``nan`` cell starts from 0.
     """
-    cdef Py_ssize_t rows = logodds.shape[0], cols = logodds.shape[1]
-    cdef Py_ssize_t i, row, col, r0, c0, idx, step_i
-    cdef double dx, dy, t_x, t_y, dt_x, dt_y, value, r, t_cur, t_next, r_lo, r_hi
-    cdef Py_ssize_t left_c, left_r
-    cdef int step_c, step_r
-    cdef bint hit
+    cdef Py_ssize_t rows = logodds.shape[0], cols = logodds.shape[1], i
     cdef float* lp = &logodds[0, 0]
-    cdef float old
-    r0 = <Py_ssize_t>floor(py)
-    c0 = <Py_ssize_t>floor(px)
     with nogil:
         for i in range(angles.shape[0]):
-            r = ranges[i]
-            if not (r < INFINITY):
+            if ranges[i] < INFINITY:
+                integrate_beam(lp, rows, cols, px, py, cos(angles[i]), sin(angles[i]), ranges[i],
+                               marks[i] != 0, extension, l_hit, l_miss, l_clamp)
+
+
+def integrate_readings(float[:, ::1] logodds, double px, double py, const double[::1] angles,
+                       const double[::1] ranges, double resolution, double sensor_max,
+                       double max_range, double used_range, double extension, double l_hit,
+                       double l_miss, double l_clamp, double[::1] length):
+    """:func:`mrexplore.robot.mapping.gmapping_readings` and :func:`integrate_scan` in one pass.
+
+    ``ranges`` are the measured ranges [m] (``inf``: no return); ``length`` (float64, same size)
+    receives each beam's integrated length [m] (``inf``: skipped), the same floats as
+    ``gmapping_readings``; the walk gets ``length / resolution`` [cells] and the mark
+    ``reported < used_range``.
+    """
+    cdef Py_ssize_t rows = logodds.shape[0], cols = logodds.shape[1], i
+    cdef float* lp = &logodds[0, 0]
+    cdef double reported, r
+    cdef bint skipped
+    if ranges.shape[0] != angles.shape[0] or length.shape[0] != angles.shape[0]:
+        raise ValueError("angles, ranges and length differ in size")
+    with nogil:
+        for i in range(angles.shape[0]):
+            reported = ranges[i]
+            if reported == INFINITY or reported == -INFINITY:
+                reported = sensor_max
+            skipped = not (reported <= max_range) or reported == 0.0
+            if skipped:
+                length[i] = INFINITY
                 continue
-            dx = cos(angles[i])
-            dy = sin(angles[i])
-            row = r0
-            col = c0
-            step_c = 1 if dx > 0 else -1
-            step_r = 1 if dy > 0 else -1
-            step_i = step_r * cols
-            idx = row * cols + col
-            t_x = first_boundary(px, dx)
-            t_y = first_boundary(py, dy)
-            dt_x = fabs(1.0 / dx) if dx != 0 else INFINITY
-            dt_y = fabs(1.0 / dy) if dy != 0 else INFINITY
-            t_cur = 0.0
-            hit = marks[i] != 0
-            r_lo = r - AT_RANGE if hit else INFINITY
-            r_hi = r + extension if hit else r
-            if not (0 <= row < rows and 0 <= col < cols):
+            r = reported if reported <= used_range else used_range
+            length[i] = r
+            r = r / resolution
+            if r < INFINITY:
+                integrate_beam(lp, rows, cols, px, py, cos(angles[i]), sin(angles[i]), r,
+                               reported < used_range, extension, l_hit, l_miss, l_clamp)
+
+
+def end_box(double sx, double sy, const double[::1] length, const double[::1] dx,
+            const double[::1] dy):
+    """``(xmin, ymin, xmax, ymax)`` [m] of the sensor ``(sx, sy)`` and the end points
+    ``sx + length * dx``, ``sy + length * dy`` of the beams of finite ``length``."""
+    cdef Py_ssize_t i
+    cdef double x, y, x0 = sx, y0 = sy, x1 = sx, y1 = sy
+    if dx.shape[0] != length.shape[0] or dy.shape[0] != length.shape[0]:
+        raise ValueError("length and directions differ in size")
+    with nogil:
+        for i in range(length.shape[0]):
+            if not (fabs(length[i]) < INFINITY):
                 continue
-            # cells left before the walk would leave the grid, per axis: one integer test per
-            # step instead of four bounds checks
-            left_c = cols - 1 - col if step_c > 0 else col
-            left_r = rows - 1 - row if step_r > 0 else row
-            while True:
-                old = lp[idx]
-                if old != old:  # never observed
-                    old = 0.0
-                t_next = t_x if t_x < t_y else t_y
-                if (t_cur >= r_lo and t_cur > 0.0) or t_next > r_hi:
-                    if hit:
-                        value = old + l_hit
-                        lp[idx] = value if value < l_clamp else l_clamp
-                    break
-                value = old - l_miss
-                lp[idx] = value if value > -l_clamp else -l_clamp
-                t_cur = t_next
-                if t_x < t_y:
-                    if left_c == 0:
-                        break
-                    left_c -= 1
-                    idx += step_c
-                    t_x += dt_x
-                elif t_y < t_x:
-                    if left_r == 0:
-                        break
-                    left_r -= 1
-                    idx += step_i
-                    t_y += dt_y
-                else:
-                    if left_c == 0 or left_r == 0:
-                        break
-                    left_c -= 1
-                    left_r -= 1
-                    idx += step_c + step_i
-                    t_x += dt_x
-                    t_y += dt_y
+            x = sx + length[i] * dx[i]
+            y = sy + length[i] * dy[i]
+            if x < x0:
+                x0 = x
+            if x > x1:
+                x1 = x
+            if y < y0:
+                y0 = y
+            if y > y1:
+                y1 = y
+    return x0, y0, x1, y1
 
 
 ctypedef pair[double, Py_ssize_t] Entry

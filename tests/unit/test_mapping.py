@@ -16,7 +16,7 @@ from reference import integrate_reference
 from mrexplore import _kernels
 from mrexplore.config import MappingConfig
 from mrexplore.grid import FREE, OCCUPIED, UNKNOWN, GridSpec
-from mrexplore.robot.mapping import RobotMap, integrate_scan, threshold_map
+from mrexplore.robot.mapping import RobotMap, gmapping_readings, integrate_scan, threshold_map
 from mrexplore.sim.raycast import RayCaster, cast_rays
 
 CONFIG = MappingConfig()
@@ -71,8 +71,10 @@ def test_integrate_scan_matches_the_reference_on_random_scans(scene):
         sy = spec.origin_y + rng.random() * spec.height_m
         angles = rng.uniform(-math.pi, math.pi, 60)
         ranges = random_ranges(rng, 60, size, config.used_range)
-        integrate_scan(fast, spec, sx, sy, angles, ranges, config, sensor_max)
+        length = integrate_scan(fast, spec, sx, sy, angles, ranges, config, sensor_max)
         integrate_reference(slow, spec, sx, sy, angles, ranges, config, sensor_max)
+        # the compiled pass returns gmapping_readings' lengths, float for float
+        np.testing.assert_array_equal(length, gmapping_readings(ranges, config, sensor_max)[0])
         assert fast.dtype == np.float32
         np.testing.assert_array_equal(fast, slow)
     assert not np.array_equal(fast, start, equal_nan=True)  # the scans did change the map
@@ -289,3 +291,36 @@ def test_compiled_threshold_equals_the_numpy_rule_on_any_window(seed):
     _kernels.threshold_into(logodds[r0:, c0:], inner)
     np.testing.assert_array_equal(inner, expected[r0:, c0:])
     assert (window[:2] == 7).all() and (window[:, :1] == 7).all()
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_end_box_is_the_numpy_box_of_the_end_points(seed):
+    """The grown extent's box of end points (compiled) against the numpy expression it replaced."""
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(1, 400))
+    angles = rng.uniform(-4.0, 4.0, n)
+    length = rng.uniform(0.0, 30.0, n)
+    length[rng.random(n) < 0.3] = np.inf
+    length[rng.random(n) < 0.05] = np.nan
+    sx, sy = rng.uniform(-50, 50, 2)
+    used = np.isfinite(length)
+    xs = np.append(sx + length[used] * np.cos(angles[used]), sx)
+    ys = np.append(sy + length[used] * np.sin(angles[used]), sy)
+    box = _kernels.end_box(float(sx), float(sy), length, np.cos(angles), np.sin(angles))
+    assert box == (xs.min(), ys.min(), xs.max(), ys.max())
+
+
+def test_robot_map_grows_the_same_with_the_directions_given_or_not():
+    rng = np.random.default_rng(3)
+    spec = GridSpec(200, 200, 0.05, -5.0, -5.0)
+    config = MappingConfig(max_range=6.0, used_range=4.0, extent="gmapping")
+    given, computed = (RobotMap.empty(spec, (0.0, 0.0), config) for _ in range(2))
+    for _ in range(5):
+        sx, sy = rng.uniform(-2, 2, 2)
+        angles = rng.uniform(-math.pi, math.pi, 90)
+        ranges = random_ranges(rng, 90, 5.0, config.used_range)
+        given.integrate(sx, sy, angles, ranges, config, 5.5, (np.cos(angles), np.sin(angles)))
+        computed.integrate(sx, sy, angles, ranges, config, 5.5)
+        assert given.extent == computed.extent
+        np.testing.assert_array_equal(given.logodds, computed.logodds)
+    assert given.extent != given.anchor  # the scans did grow it

@@ -90,13 +90,16 @@ def integrate_scan(logodds: np.ndarray, spec: GridSpec, sx: float, sy: float,
             not put hits in the free cell before a wall.
         sensor_max: the laser's range_max [m] (what it reports for no return).
     """
-    length, marks = gmapping_readings(ranges, config, sensor_max)
-    _kernels.integrate_scan(logodds, (sx - spec.origin_x) / spec.resolution,
-                            (sy - spec.origin_y) / spec.resolution,
-                            np.ascontiguousarray(angles, dtype=np.float64),
-                            length / spec.resolution, marks.view(np.uint8),
-                            config.hit_extension / spec.resolution,
-                            config.l_hit, config.l_miss, config.l_clamp)
+    length = np.empty(len(angles))
+    # gmapping_readings and the walk in one compiled pass (the same floats; a twin test holds
+    # the lengths equal to gmapping_readings')
+    _kernels.integrate_readings(logodds, (sx - spec.origin_x) / spec.resolution,
+                                (sy - spec.origin_y) / spec.resolution,
+                                np.ascontiguousarray(angles, dtype=np.float64),
+                                np.ascontiguousarray(ranges, dtype=np.float64), spec.resolution,
+                                sensor_max, config.max_range, config.used_range,
+                                config.hit_extension / spec.resolution,
+                                config.l_hit, config.l_miss, config.l_clamp, length)
     return length
 
 
@@ -221,14 +224,18 @@ class RobotMap:
         )
 
     def integrate(self, sx: float, sy: float, angles: np.ndarray, ranges: np.ndarray,
-                  config: MappingConfig, sensor_max: float = math.inf) -> None:
+                  config: MappingConfig, sensor_max: float = math.inf,
+                  directions: tuple[np.ndarray, np.ndarray] | None = None) -> None:
+        """Add a scan (:func:`integrate_scan`) and grow the extent to its end points.
+
+        ``directions``: ``(np.cos(angles), np.sin(angles))`` when the caller has them (the
+        lidar's scan does), else computed here.
+        """
         length = integrate_scan(self.logodds, self.spec, sx, sy, angles, ranges, config, sensor_max)
         if self.grows:
-            used = np.isfinite(length)
-            xs = np.append(sx + length[used] * np.cos(angles[used]), sx)
-            ys = np.append(sy + length[used] * np.sin(angles[used]), sy)
-            self.extent = enlarged_extent(self.extent, self.anchor, (float(xs.min()), float(ys.min())),
-                                          (float(xs.max()), float(ys.max())), config)
+            dx, dy = (np.cos(angles), np.sin(angles)) if directions is None else directions
+            x0, y0, x1, y1 = _kernels.end_box(sx, sy, length, dx, dy)
+            self.extent = enlarged_extent(self.extent, self.anchor, (x0, y0), (x1, y1), config)
 
     def publish(self) -> np.ndarray:
         """Refresh and return the published map (a new read-only array each time) on the current

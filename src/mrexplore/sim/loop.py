@@ -78,6 +78,8 @@ class RobotState:
     alive: bool = True
     scan: Scan | None = None  # the last scan, and when it was taken
     scan_at: float = -math.inf
+    # np.cos and np.sin of the last scan's angles (the costmaps' and the mapper's end points)
+    scan_directions: tuple[np.ndarray, np.ndarray] | None = None
     failed_at: float | None = None  # [s] when take_out stopped it
 
 
@@ -308,12 +310,14 @@ class Simulation:
                     continue
             scan = self._scan(i, t)
             sx, sy, angles = scan.x, scan.y, scan.angles
+            directions = robot.scan_directions
             if self.drift is not None:  # the scan goes in at the pose the robot believes
                 pose = self.drift.scan_pose(i, robot.pose, scan, m)
                 sx, sy = (float(v) for v in self.drift.odometry[i].to_map(sx, sy))
                 angles = angles + (pose.yaw - robot.pose.yaw)
+                directions = None
             robot.belief.integrate(sx, sy, angles, scan.ranges, m,
-                                   self.scenario.lidar.range_max)
+                                   self.scenario.lidar.range_max, directions)
             robot.scan_pose, robot.scan_time = robot.pose, t
 
     def _scan(self, i: int, t: float) -> Scan:
@@ -324,8 +328,10 @@ class Simulation:
         radius = self.scenario.robot.radius
         discs = np.array([(r.pose.x, r.pose.y, radius) for j, r in enumerate(self.robots) if j != i],
                          dtype=np.float64).reshape(-1, 3)
-        robot.scan, robot.scan_at = self.sensor.scan(robot.pose, self.noise_rngs[i], discs), t
-        return robot.scan
+        scan = self.sensor.scan(robot.pose, self.noise_rngs[i], discs)
+        robot.scan, robot.scan_at = scan, t
+        robot.scan_directions = (np.cos(scan.angles), np.sin(scan.angles))
+        return scan
 
     def _observe(self, t: float) -> None:
         """Each live robot's costmaps take its latest laser scan."""
@@ -335,7 +341,9 @@ class Simulation:
             scan = self._scan(i, t)
             valid = np.isfinite(scan.ranges)
             r = np.where(valid, scan.ranges, 0.0)
-            points = np.stack([scan.x + r * np.cos(scan.angles), scan.y + r * np.sin(scan.angles)], axis=1)
+            assert robot.scan_directions is not None
+            dx, dy = robot.scan_directions
+            points = np.stack([scan.x + r * dx, scan.y + r * dy], axis=1)
             sx, sy = scan.x, scan.y
             if self.drift is not None:  # the costmaps hold the laser in the robot's map frame
                 odometry = self.drift.odometry[i]
