@@ -25,7 +25,15 @@ class Lidar:
         self.relative_angles = beam_angles(config.beams, math.radians(config.fov_deg))
 
     def scan(self, pose: Pose, rng: np.random.Generator, discs: np.ndarray | None = None) -> Scan:
-        """Scan the truth from ``pose``, seeing the teammates' discs too (as Gazebo's laser does).
+        """Scan the truth from ``pose``, seeing the teammates' discs too (as Gazebo's laser does);
+        :meth:`scan_with_directions` without the directions."""
+        return self.scan_with_directions(pose, rng, discs)[0]
+
+    def scan_with_directions(self, pose: Pose, rng: np.random.Generator,
+                             discs: np.ndarray | None = None
+                             ) -> tuple[Scan, tuple[np.ndarray, np.ndarray]]:
+        """The scan from ``pose`` and its beams' directions ``(np.cos(angles), np.sin(angles))``
+        (which the discs' ranges need, and the simulator reuses for the end points).
 
         Args:
             pose: the robot's true pose.
@@ -39,11 +47,11 @@ class Lidar:
         sy = pose.y + c.offset_x * math.sin(pose.yaw)
         angles = self.relative_angles + pose.yaw
         ranges = self.caster.cast(sx, sy, angles, c.range_max)
+        dx, dy = np.cos(angles), np.sin(angles)
         if discs is not None and len(discs):
             # cast_discs' arithmetic, compiled and folded into the ranges in place
-            min_disc_ranges(ranges, np.cos(angles), np.sin(angles), sx, sy,
-                            np.ascontiguousarray(discs, dtype=np.float64))
+            min_disc_ranges(ranges, dx, dy, sx, sy, np.ascontiguousarray(discs, dtype=np.float64))
         if c.noise_sigma > 0.0:
             ranges = ranges + rng.normal(0.0, c.noise_sigma, size=ranges.shape)
         ranges[(ranges < c.range_min) | (ranges > c.range_max)] = np.inf
-        return Scan(sx, sy, angles, ranges)
+        return Scan(sx, sy, angles, ranges), (dx, dy)

@@ -44,6 +44,7 @@ from mrexplore.robot.status import GoalStatus
 from mrexplore.sim.drift import Drift
 from mrexplore.sim.failures import failure_times
 from mrexplore.sim.kinematics import disc_hits_cells, discs_overlap, integrate, limit_velocity
+from mrexplore.sim.lidar import Lidar
 from mrexplore.sim.observe import FullKnowledge, ObservationModel
 from mrexplore.sim.placement import PlacementModel
 from mrexplore.sim.radio import RadioModel
@@ -152,6 +153,8 @@ class Simulation:
         self.strategy_rng = np.random.default_rng(seeds[0])
         self.noise_rngs = [np.random.default_rng(s) for s in seeds[1:]]
         self.sensor = make_sensor(scenario, self.caster)
+        # the built-in lidar also returns its beams' directions (a plugin sensor need not)
+        self.lidar = self.sensor if type(self.sensor) is Lidar else None
         # robot maps are held in the world frame (the start transforms are known and poses exact),
         # each with its own gmapping extent on the world grid's lattice: merging is slicing
         self.robots = [
@@ -328,9 +331,12 @@ class Simulation:
         radius = self.scenario.robot.radius
         discs = np.array([(r.pose.x, r.pose.y, radius) for j, r in enumerate(self.robots) if j != i],
                          dtype=np.float64).reshape(-1, 3)
-        scan = self.sensor.scan(robot.pose, self.noise_rngs[i], discs)
-        robot.scan, robot.scan_at = scan, t
-        robot.scan_directions = (np.cos(scan.angles), np.sin(scan.angles))
+        if self.lidar is not None:
+            scan, directions = self.lidar.scan_with_directions(robot.pose, self.noise_rngs[i], discs)
+        else:
+            scan = self.sensor.scan(robot.pose, self.noise_rngs[i], discs)
+            directions = (np.cos(scan.angles), np.sin(scan.angles))
+        robot.scan, robot.scan_at, robot.scan_directions = scan, t, directions
         return scan
 
     def _observe(self, t: float) -> None:
