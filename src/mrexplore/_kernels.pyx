@@ -648,87 +648,153 @@ def cluster_cells(const unsigned char[:, ::1] frontier, int rad):
     return cells, starts_arr
 
 
+# the searches' state (plan_cells, nearest_in_labels), kept between calls so that a search
+# touches only the cells it reaches: a cell's entry is valid when its stamp is the current
+# search's (no whole-grid fill). Not shared between threads: the searches hold the GIL.
+cdef vector[double] _plan_dist
+cdef vector[cnp.int64_t] _plan_parent
+cdef vector[unsigned int] _plan_seen  # stamp: dist and parent hold this search's values
+cdef vector[unsigned int] _plan_done  # stamp: settled in this search
+cdef vector[unsigned char] _flags  # nearest_in_labels' per-call cell flags, cleared after it
+cdef unsigned int _plan_stamp = 0
+cdef unsigned char COST_ONE = 1
+cdef unsigned char EXCLUDED = 2
+
+
+cdef unsigned int _search_stamp(Py_ssize_t n):
+    """The kept state sized for ``n`` cells, and a new search's stamp."""
+    global _plan_stamp
+    cdef Py_ssize_t i
+    if <Py_ssize_t>_plan_seen.size() < n:
+        _plan_dist.resize(n)
+        _plan_parent.resize(n)
+        _plan_seen.assign(n, 0)
+        _plan_done.assign(n, 0)
+        _flags.assign(n, 0)
+    _plan_stamp += 1
+    if _plan_stamp == 0:  # the stamps wrapped round: start them afresh
+        for i in range(<Py_ssize_t>_plan_seen.size()):
+            _plan_seen[i] = 0
+            _plan_done[i] = 0
+        _plan_stamp = 1
+    return _plan_stamp
+
+
 def nearest_in_labels(const double[:, ::1] cost, Py_ssize_t start_r, Py_ssize_t start_c,
-                      const int[:, ::1] labels, int max_labels):
+                      const int[:, ::1] labels, int max_labels, int top=-1,
+                      const cnp.int64_t[::1] cost_one=None, const cnp.int64_t[::1] excluded=None):
     """:func:`dijkstra` from the start, stopped once ``max_labels`` labels are settled, then for
     each label the reached cell (finite cost, settled or not) of least cost, ties to the lower
     flat index: what ``nearest`` reads from the whole-grid result, from the cells the search
-    touched only.
+    touched only (the search state is :func:`plan_cells`', kept between calls and stamped, so
+    no whole-grid array is filled; runs with the GIL held).
+
+    A cell's label counts as 0 where its cost is not finite and at the flat indices
+    ``excluded``; the cells ``cost_one`` (flat indices) cost 1.0 whatever ``cost`` says (the
+    copy of ``cost`` and ``labels`` that nearest would otherwise modify). ``top``: the largest
+    label (-1: read from ``labels``).
 
     Returns:
         ``(cost, label, flat)``: float64, int64, int64 (k,), one entry per reached label, by label.
     """
     cdef Py_ssize_t rows = cost.shape[0], cols = cost.shape[1], i, m
-    cdef int top = int(np.max(labels)) if labels.size else 0
-    cdef vector[double] dist
-    cdef vector[unsigned char] done, seen
+    cdef vector[unsigned char] seen
     cdef vector[Py_ssize_t] touched, best
     cdef int k, lab, n_seen = 0, n_out = 0
     cdef Py_ssize_t r, c, nr, nc, flat, nflat
     cdef double d, nd, w
+    cdef unsigned int stamp
     cdef priority_queue[Entry] queue
-    with nogil:
-        dist.assign(rows * cols, INFINITY)
-        done.assign(rows * cols, 0)
-        seen.assign(top + 1, 0)
-        flat = start_r * cols + start_c
-        dist[flat] = 0.0
-        touched.push_back(flat)
-        queue.push(Entry(-0.0, flat))
-        while not queue.empty():  # dijkstra's loop, recording each cell first reached
-            d = -queue.top().first
-            flat = queue.top().second
-            queue.pop()
-            if done[flat]:
+    if top < 0:
+        top = int(np.max(labels)) if labels.size else 0
+    stamp = _search_stamp(rows * cols)
+    if cost_one is not None:
+        for i in range(cost_one.shape[0]):
+            _flags[cost_one[i]] |= COST_ONE
+    if excluded is not None:
+        for i in range(excluded.shape[0]):
+            _flags[excluded[i]] |= EXCLUDED
+    seen.assign(top + 1, 0)
+    flat = start_r * cols + start_c
+    _plan_dist[flat] = 0.0
+    _plan_seen[flat] = stamp
+    touched.push_back(flat)
+    queue.push(Entry(-0.0, flat))
+    while not queue.empty():  # dijkstra's loop, recording each cell first reached
+        d = -queue.top().first
+        flat = queue.top().second
+        queue.pop()
+        if _plan_done[flat] == stamp:
+            continue
+        _plan_done[flat] = stamp
+        r = flat // cols
+        c = flat - r * cols
+        if max_labels > 0:
+            lab = _usable_label(cost, labels, flat, r, c)
+            if lab > 0 and not seen[lab]:
+                seen[lab] = 1
+                n_seen += 1
+                if n_seen >= max_labels:
+                    break
+        for k in range(8):
+            nr = r + _DR[k]
+            nc = c + _DC[k]
+            nflat = nr * cols + nc
+            if nr < 0 or nr >= rows or nc < 0 or nc >= cols or _plan_done[nflat] == stamp:
                 continue
-            done[flat] = 1
-            r = flat // cols
-            c = flat - r * cols
-            if max_labels > 0:
-                lab = labels[r, c]
-                if lab > 0 and not seen[lab]:
-                    seen[lab] = 1
-                    n_seen += 1
-                    if n_seen >= max_labels:
-                        break
-            for k in range(8):
-                nr = r + _DR[k]
-                nc = c + _DC[k]
-                nflat = nr * cols + nc
-                if nr < 0 or nr >= rows or nc < 0 or nc >= cols or done[nflat]:
-                    continue
-                w = cost[nr, nc]
-                if not (w < INFINITY):
-                    continue
-                nd = d + w * _STEP[k]
-                if nd < dist[nflat]:
-                    if dist[nflat] == INFINITY:
-                        touched.push_back(nflat)
-                    dist[nflat] = nd
-                    queue.push(Entry(-nd, nflat))
-        best.assign(top + 1, -1)
-        for i in range(<Py_ssize_t>touched.size()):
-            flat = touched[i]
-            lab = labels[flat // cols, flat % cols]
-            if lab <= 0:
+            w = 1.0 if _flags[nflat] & COST_ONE else cost[nr, nc]
+            if not (w < INFINITY):
                 continue
-            m = best[lab]
-            if m < 0:
-                n_out += 1
-                best[lab] = flat
-            elif dist[flat] < dist[m] or (dist[flat] == dist[m] and flat < m):
-                best[lab] = flat
+            nd = d + w * _STEP[k]
+            if _plan_seen[nflat] != stamp:
+                touched.push_back(nflat)
+                _plan_seen[nflat] = stamp
+                _plan_dist[nflat] = nd
+                queue.push(Entry(-nd, nflat))
+            elif nd < _plan_dist[nflat]:
+                _plan_dist[nflat] = nd
+                queue.push(Entry(-nd, nflat))
+    best.assign(top + 1, -1)
+    for i in range(<Py_ssize_t>touched.size()):
+        flat = touched[i]
+        lab = _usable_label(cost, labels, flat, flat // cols, flat % cols)
+        if lab <= 0:
+            continue
+        m = best[lab]
+        if m < 0:
+            n_out += 1
+            best[lab] = flat
+        elif _plan_dist[flat] < _plan_dist[m] or (_plan_dist[flat] == _plan_dist[m] and flat < m):
+            best[lab] = flat
+    if cost_one is not None:  # the flags are clear again for the next call
+        for i in range(cost_one.shape[0]):
+            _flags[cost_one[i]] = 0
+    if excluded is not None:
+        for i in range(excluded.shape[0]):
+            _flags[excluded[i]] = 0
     out_d = np.empty(n_out, dtype=np.float64)
     out_l = np.empty(n_out, dtype=np.int64)
     out_f = np.empty(n_out, dtype=np.int64)
     k = 0
     for lab in range(1, top + 1):
         if best[lab] >= 0:
-            out_d[k] = dist[best[lab]]
+            out_d[k] = _plan_dist[best[lab]]
             out_l[k] = lab
             out_f[k] = best[lab]
             k += 1
     return out_d, out_l, out_f
+
+
+cdef inline int _usable_label(const double[:, ::1] cost, const int[:, ::1] labels, Py_ssize_t flat,
+                              Py_ssize_t r, Py_ssize_t c) noexcept:
+    """nearest_in_labels' label of a cell: 0 where excluded or not of finite cost."""
+    cdef double w
+    if _flags[flat] & EXCLUDED:
+        return 0
+    w = 1.0 if _flags[flat] & COST_ONE else cost[r, c]
+    if not (fabs(w) < INFINITY):
+        return 0
+    return labels[r, c]
 
 
 cdef inline int _abs_at(const signed char[:, ::1] grid, Py_ssize_t r, Py_ssize_t c) noexcept nogil:
@@ -942,15 +1008,6 @@ def cfe_path_lengths(const signed char[:, ::1] grid, cnp.int64_t r0, cnp.int64_t
     return out_arr
 
 
-# plan_cells' search state, kept between calls so that a search touches only the cells it
-# reaches: a cell's entry is valid when its stamp is the current search's (no whole-grid fill)
-cdef vector[double] _plan_dist
-cdef vector[cnp.int64_t] _plan_parent
-cdef vector[unsigned int] _plan_seen  # stamp: dist and parent hold this search's values
-cdef vector[unsigned int] _plan_done  # stamp: settled in this search
-cdef unsigned int _plan_stamp = 0
-
-
 def plan_cells(const double[:, ::1] cost, Py_ssize_t start_r, Py_ssize_t start_c,
                Py_ssize_t goal_r, Py_ssize_t goal_c):
     """:func:`dijkstra` from the start to the goal and the path back along its parents
@@ -963,7 +1020,6 @@ def plan_cells(const double[:, ::1] cost, Py_ssize_t start_r, Py_ssize_t start_c
         int64 (n, 2) cells ``(row, col)`` from the start to the goal; (0, 2) when the goal is not
         reached.
     """
-    global _plan_stamp
     cdef Py_ssize_t rows = cost.shape[0], cols = cost.shape[1], n = rows * cols, i
     cdef int k
     cdef Py_ssize_t r, c, nr, nc, flat, nflat, goal = goal_r * cols + goal_c
@@ -972,18 +1028,7 @@ def plan_cells(const double[:, ::1] cost, Py_ssize_t start_r, Py_ssize_t start_c
     cdef priority_queue[Entry] queue
     cdef vector[cnp.int64_t] path
     cdef bint reached = False
-    if <Py_ssize_t>_plan_seen.size() < n:
-        _plan_dist.resize(n)
-        _plan_parent.resize(n)
-        _plan_seen.assign(n, 0)
-        _plan_done.assign(n, 0)
-    _plan_stamp += 1
-    if _plan_stamp == 0:  # the stamps wrapped round: start them afresh
-        for i in range(<Py_ssize_t>_plan_seen.size()):
-            _plan_seen[i] = 0
-            _plan_done[i] = 0
-        _plan_stamp = 1
-    stamp = _plan_stamp
+    stamp = _search_stamp(n)
     flat = start_r * cols + start_c
     _plan_dist[flat] = 0.0
     _plan_parent[flat] = -1

@@ -281,10 +281,24 @@ def test_too_close_equals_the_whole_grid_clearance_comparison(seed):
     np.testing.assert_array_equal(too_close(grid, resolution, limit), clearance(grid, resolution) < limit)
 
 
+def _nearest_by_whole_grid(cost, start, labels, limit):
+    """The whole-grid search and lexsort nearest_in_labels replaced: per label, the reached
+    cell of least cost (ties: lowest flat index), labels counting only where cost is finite."""
+    usable = np.where(np.isfinite(cost), labels, 0)
+    dist, _ = distance_field(cost, start, usable, max_labels=limit)
+    reached = (usable > 0) & np.isfinite(dist)
+    flat = np.flatnonzero(reached)
+    labs, d = usable.ravel()[flat], dist.ravel()[flat]
+    order = np.lexsort((flat, d, labs))
+    first = order[np.r_[True, labs[order][1:] != labs[order][:-1]]] if flat.size else order
+    return d[first], labs[first], flat[first]
+
+
 @pytest.mark.parametrize("seed", range(24))
 def test_nearest_in_labels_equals_the_whole_grid_search_and_sort(seed):
     # nearest's per-label nearest reached cell, compiled, against the search cut short at
-    # max_labels and the whole-grid lexsort it replaced (ties in cost included)
+    # max_labels and the whole-grid lexsort it replaced (ties in cost included); odd seeds
+    # also give cells of cost 1 and excluded cells (what nearest once did to copies of the grids)
     from mrexplore import _kernels
 
     rng = np.random.default_rng(seed)
@@ -294,16 +308,23 @@ def test_nearest_in_labels_equals_the_whole_grid_search_and_sort(seed):
     labels = np.where(rng.random(shape) < 0.15, rng.integers(1, 8, shape), 0).astype(np.int32)
     start = random_start(seed, shape)
     limit = int(rng.integers(1, 5))
-    dist, _ = distance_field(cost, start, labels, max_labels=limit)
-    reached = (labels > 0) & np.isfinite(dist)
-    flat = np.flatnonzero(reached)
-    labs, d = labels.ravel()[flat], dist.ravel()[flat]
-    order = np.lexsort((flat, d, labs))
-    first = order[np.r_[True, labs[order][1:] != labs[order][:-1]]] if flat.size else order
-    got = _kernels.nearest_in_labels(cost, *start, labels, limit)
-    np.testing.assert_array_equal(got[0], d[first])
-    np.testing.assert_array_equal(got[1], labs[first])
-    np.testing.assert_array_equal(got[2], flat[first])
+    one = excluded = None
+    modified, usable = cost.copy(), labels.copy()
+    if seed % 2:
+        walls, labelled = np.flatnonzero(~np.isfinite(cost)), np.flatnonzero(labels)
+        one = rng.choice(walls, walls.size // 2, replace=False).astype(np.int64)  # walls opened
+        excluded = rng.choice(labelled, labelled.size // 3, replace=False).astype(np.int64)
+        modified.ravel()[one] = 1.0
+        usable.ravel()[excluded] = 0
+    want = _nearest_by_whole_grid(modified, start, usable, limit)
+    for top in (-1, 7):
+        got = _kernels.nearest_in_labels(cost, *start, labels, limit, top, one, excluded)
+        for g, w in zip(got, want, strict=True):
+            np.testing.assert_array_equal(g, w)
+    # the flags of one call do not stay for the next
+    plain = _kernels.nearest_in_labels(cost, *start, labels, limit)
+    for g, w in zip(plain, _nearest_by_whole_grid(cost, start, labels, limit), strict=True):
+        np.testing.assert_array_equal(g, w)
 
 
 @pytest.mark.parametrize("seed", range(30))

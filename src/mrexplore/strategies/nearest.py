@@ -108,26 +108,27 @@ class Nearest:
         """Up to ``n_robots`` nearest clusters of robot ``i``: (path cost, label, nearest cell)."""
         assert self.team is not None
         pose = obs.poses[i]
-        start = obs.spec.cell_of(pose.x, pose.y)
+        spec = obs.spec
+        start = spec.cell_of(pose.x, pose.y)
         own = self._own_disc(obs, i)
         window = (slice(max(start[0] - 2, 0), start[0] + 3), slice(max(start[1] - 2, 0), start[1] + 3))
+        cost_one = None
         if not np.all(np.isfinite(cost[window])) or not np.all(np.isfinite(cost[own])):
-            cost = cost.copy()  # let the robot leave the narrow spot it stands in
-            cost[window][obs.merged[window] != OCCUPIED] = 1.0
-            # cells under the robot are the robot as teammates' lasers see it, never a wall
-            # (costmap_2d clears the footprint the same way)
-            cost[own] = 1.0
-        usable = labels.copy()
-        usable[~np.isfinite(cost)] = 0
-        self._apply_blacklist(obs, i, usable)
-        self._drop_near(obs, i, usable)
+            # let the robot leave the narrow spot it stands in: the window's cells that are not
+            # walls cost 1 in its search, and so do the cells under the robot (they are the robot
+            # as teammates' lasers see it, never a wall; costmap_2d clears the footprint the same way)
+            rows, cols = np.nonzero(obs.merged[window] != OCCUPIED)
+            cost_one = np.concatenate([(rows + window[0].start) * spec.cols + cols + window[1].start,
+                                       own[0] * spec.cols + own[1]]).astype(np.int64)
+        # cells whose labels do not count: blacklisted and too near (and, in the search, the
+        # cells not of finite cost)
+        excluded = np.concatenate([self._blacklisted(obs, i), self._near(obs, i)]).astype(np.int64)
         # distance_field cut short at n_robots labels, and per label the reached cell of least
         # cost (ties: lowest index), read from the cells the search touched (compiled)
         d, labs, flat = _kernels.nearest_in_labels(np.ascontiguousarray(cost, dtype=np.float64), start[0],
-                                                   start[1], np.ascontiguousarray(usable, dtype=np.int32),
-                                                   self.team.n_robots)
-        cols = obs.spec.cols
-        return [(float(d[k]), int(labs[k]), (int(flat[k] // cols), int(flat[k] % cols)))
+                                                   start[1], np.ascontiguousarray(labels, dtype=np.int32),
+                                                   self.team.n_robots, n, cost_one, excluded)
+        return [(float(d[k]), int(labs[k]), (int(flat[k] // spec.cols), int(flat[k] % spec.cols)))
                 for k in range(len(d))]
 
     def _own_disc(self, obs: Observation, i: int) -> tuple[np.ndarray, np.ndarray]:
@@ -137,8 +138,9 @@ class Nearest:
         reach = self.team.robot_radius + self.params.clearance + spec.resolution
         return disc_cells(spec, pose.x, pose.y, reach)
 
-    def _drop_near(self, obs: Observation, i: int, usable: np.ndarray) -> None:
-        """Frontier cells within the goal tolerance would count as reached before being seen."""
+    def _near(self, obs: Observation, i: int) -> np.ndarray:
+        """Flat indices of the cells within the goal tolerance: a frontier there would count as
+        reached before being seen."""
         assert self.team is not None
         pose, res = obs.poses[i], obs.spec.resolution
         reach = int(math.ceil(self.team.goal_tolerance / res)) + 1
@@ -148,13 +150,20 @@ class Nearest:
         rows, cols = np.mgrid[r_lo:r_hi + 1, c_lo:c_hi + 1]
         xs, ys = obs.spec.point_of(rows, cols)
         near = np.hypot(xs - pose.x, ys - pose.y) <= self.team.goal_tolerance
-        usable[r_lo:r_hi + 1, c_lo:c_hi + 1][near] = 0
+        return rows[near] * obs.spec.cols + cols[near]
 
-    def _apply_blacklist(self, obs: Observation, i: int, usable: np.ndarray) -> None:
+    def _blacklisted(self, obs: Observation, i: int) -> np.ndarray:
+        """Flat indices of the cells within ``blacklist_radius`` (a square) of robot ``i``'s
+        blacklisted goals."""
         reach = int(math.ceil(self.params.blacklist_radius / obs.spec.resolution))
+        spec, flats = obs.spec, [np.zeros(0, dtype=np.int64)]
         for x, y, _ in self.blacklist[i]:
-            r, c = obs.spec.cell_of(x, y)
-            usable[max(r - reach, 0):r + reach + 1, max(c - reach, 0):c + reach + 1] = 0
+            r, c = spec.cell_of(x, y)
+            # the rows and columns a slice [max(r - reach, 0):r + reach + 1] of the grid holds
+            rows = np.array(range(spec.rows)[max(r - reach, 0):r + reach + 1], dtype=np.int64)
+            cols = np.array(range(spec.cols)[max(c - reach, 0):c + reach + 1], dtype=np.int64)
+            flats.append((rows[:, None] * spec.cols + cols[None, :]).ravel())
+        return np.concatenate(flats)
 
 
 SPEC = StrategySpec("nearest", "each robot to its nearest reachable frontier cluster "
