@@ -130,6 +130,8 @@ class RRTExploration:
         self.team: TeamInfo | None = None
         self.global_tree: RRTDetector | None = None
         self.local_trees: list[RRTDetector] = []
+        # robot index -> (its published map, its spec, the merged spec, the map pasted on it)
+        self._on_merged: dict[int, tuple[np.ndarray, GridSpec, GridSpec, np.ndarray]] = {}
         self.filter: FrontierFilter | None = None
         self.assigner: Assigner | None = None
         self.detections = np.zeros((0, 2))  # points detected in the last decide
@@ -151,6 +153,7 @@ class RRTExploration:
         self._rngs = rng.spawn(team.n_robots + 2)
         self.global_tree = None
         self.local_trees = []
+        self._on_merged = {}
         spread = p.clicked_point_spread if team.vary else 0.0
         self.start_time = p.clicked_point_delay + spread * (
             2.0 * float(self._rngs[-1].random()) - 1.0)
@@ -214,13 +217,22 @@ class RRTExploration:
             return obs.robot_maps[i], obs.robot_spec(i)
         return obs.merged, obs.spec
 
-    @staticmethod
-    def _robot_maps_on_merged(obs: Observation) -> tuple[np.ndarray, ...]:
+    def _robot_maps_on_merged(self, obs: Observation) -> tuple[np.ndarray, ...]:
         """Each robot map on the merged map's cells (the filter tests them with its geometry;
-        the merged map covers every robot map, so nothing is lost)."""
+        the merged map covers every robot map, so nothing is lost). A robot's map is pasted
+        again only when it or the merged map's geometry changed (published maps are new
+        read-only arrays; the filter only reads the pasted ones)."""
         if not obs.robot_specs or all(s == obs.spec for s in obs.robot_specs):
             return obs.robot_maps
-        return tuple(obs.robot_map_on(i) for i in range(len(obs.robot_maps)))
+        out = []
+        for i, grid in enumerate(obs.robot_maps):
+            kept = self._on_merged.get(i)
+            if kept is None or kept[0] is not grid or kept[1] != obs.robot_spec(i) or kept[2] != obs.spec:
+                pasted = obs.robot_map_on(i)
+                pasted.flags.writeable = False
+                kept = self._on_merged[i] = (grid, obs.robot_spec(i), obs.spec, pasted)
+            out.append(kept[3])
+        return tuple(out)
 
     def decide(self, obs: Observation) -> dict[int, Point | None]:
         """Detect, filter and assign for one period; returns the goals sent in it."""
