@@ -14,7 +14,7 @@ so cell ``(row, col) = (floor(py), floor(px))``.
 import numpy as np
 
 cimport numpy as cnp
-from libc.math cimport INFINITY, cos, fabs, floor, hypot, sin, sqrt
+from libc.math cimport INFINITY, cos, fabs, floor, frexp, hypot, ldexp, sin, sqrt
 from libcpp.pair cimport pair
 from libcpp.queue cimport priority_queue
 from libcpp.vector cimport vector
@@ -839,6 +839,44 @@ cdef inline cnp.int64_t _floor_div(cnp.int64_t a, cnp.int64_t b) noexcept nogil:
     return q
 
 
+cdef double _DIAGONAL = hypot(1.0, 1.0)  # the length of a diagonal step, as numpy's np.hypot
+
+
+cdef void _line_lengths(const signed char[:, ::1] grid, cnp.int64_t r0, cnp.int64_t c0,
+                        cnp.int64_t r1, cnp.int64_t c1, vector[double]& free,
+                        vector[double]& nonfree, vector[double]& oob, double* out) noexcept nogil:
+    """``out[0:3]`` = ``(free, nonfree, oob)`` of the straight line from ``(r0, c0)`` to
+    ``(r1, c1)`` (one goal of :func:`cfe_path_lengths`; the vectors are scratch space)."""
+    cdef Py_ssize_t rows = grid.shape[0], cols = grid.shape[1]
+    cdef cnp.int64_t n, k, d_row, d_col, pr, pc, r, c
+    cdef double step
+    d_row = r1 - r0
+    d_col = c1 - c0
+    n = d_row if d_row >= 0 else -d_row
+    if (d_col if d_col >= 0 else -d_col) > n:
+        n = d_col if d_col >= 0 else -d_col
+    free.clear()
+    nonfree.clear()
+    oob.clear()
+    pr = r0
+    pc = c0
+    for k in range(1, n + 1):
+        r = r0 + _floor_div(2 * k * d_row + n, 2 * n)
+        c = c0 + _floor_div(2 * k * d_col + n, 2 * n)
+        step = _DIAGONAL if r != pr and c != pc else 1.0  # hypot(dr, dc) of a unit step
+        if r < 0 or r >= rows or c < 0 or c >= cols:
+            oob.push_back(step)
+        elif grid[r, c] == 0:
+            free.push_back(step)
+        else:
+            nonfree.push_back(step)
+        pr = r
+        pc = c
+    out[0] = 0.0 + _pairwise_sum(free.data(), free.size())
+    out[1] = 0.0 + _pairwise_sum(nonfree.data(), nonfree.size())
+    out[2] = 0.0 + _pairwise_sum(oob.data(), oob.size())
+
+
 def cfe_path_lengths(const signed char[:, ::1] grid, cnp.int64_t r0, cnp.int64_t c0,
                      const cnp.int64_t[:, ::1] goals):
     """:func:`mrexplore.strategies.cfe.allocate.path_lengths` from ``(r0, c0)`` to each of
@@ -849,39 +887,13 @@ def cfe_path_lengths(const signed char[:, ::1] grid, cnp.int64_t r0, cnp.int64_t
     Returns:
         float64 (n, 3): ``(free, nonfree, oob)`` per goal.
     """
-    cdef Py_ssize_t n_goals = goals.shape[0], rows = grid.shape[0], cols = grid.shape[1], g
-    cdef cnp.int64_t n, k, d_row, d_col, pr, pc, r, c
-    cdef double step
+    cdef Py_ssize_t n_goals = goals.shape[0], g
     cdef vector[double] free, nonfree, oob
     out_arr = np.zeros((n_goals, 3), dtype=np.float64)
     cdef double[:, ::1] out = out_arr
     with nogil:
         for g in range(n_goals):
-            d_row = goals[g, 0] - r0
-            d_col = goals[g, 1] - c0
-            n = d_row if d_row >= 0 else -d_row
-            if (d_col if d_col >= 0 else -d_col) > n:
-                n = d_col if d_col >= 0 else -d_col
-            free.clear()
-            nonfree.clear()
-            oob.clear()
-            pr = r0
-            pc = c0
-            for k in range(1, n + 1):
-                r = r0 + _floor_div(2 * k * d_row + n, 2 * n)
-                c = c0 + _floor_div(2 * k * d_col + n, 2 * n)
-                step = hypot(<double>(r - pr), <double>(c - pc))
-                if r < 0 or r >= rows or c < 0 or c >= cols:
-                    oob.push_back(step)
-                elif grid[r, c] == 0:
-                    free.push_back(step)
-                else:
-                    nonfree.push_back(step)
-                pr = r
-                pc = c
-            out[g, 0] = 0.0 + _pairwise_sum(free.data(), free.size())
-            out[g, 1] = 0.0 + _pairwise_sum(nonfree.data(), nonfree.size())
-            out[g, 2] = 0.0 + _pairwise_sum(oob.data(), oob.size())
+            _line_lengths(grid, r0, c0, goals[g, 0], goals[g, 1], free, nonfree, oob, &out[g, 0])
     return out_arr
 
 
@@ -976,3 +988,198 @@ def plan_cells(const double[:, ::1] cost, Py_ssize_t start_r, Py_ssize_t start_c
         o[i, 0] = path[path.size() - 1 - i] // cols
         o[i, 1] = path[path.size() - 1 - i] % cols
     return out
+
+
+# --- CFE's allocator: every target of one robot's ranking in one call ---------------------------
+
+cdef double _DBL_MIN = 2.2250738585072014e-308
+
+
+cdef double _T27 = 134217729.0  # 2**27 + 1: Dekker's split of a double into two halves
+
+
+cdef double _vector_norm2(double a, double b, double largest) noexcept nogil:
+    """CPython 3.11's ``vector_norm`` (Modules/mathmodule.c) of ``(a, b)``, both >= 0,
+    ``largest`` their maximum, operation for operation: lossless scaling by a power of two,
+    squares split exactly (Dekker), compensated sums and a differential correction of the
+    square root."""
+    cdef double scale, x, t, hi, lo, h, old, csum = 1.0, frac1 = 0.0, frac2 = 0.0, frac3 = 0.0
+    cdef int e, i
+    if largest == 0.0:
+        return largest
+    frexp(largest, &e)
+    if e < -1023:  # ldexp(1.0, -e) would overflow: make subnormals normal first
+        return _DBL_MIN * _vector_norm2(a / _DBL_MIN, b / _DBL_MIN, largest / _DBL_MIN)
+    scale = ldexp(1.0, -e)
+    for i in range(2):
+        x = (a if i == 0 else b) * scale
+        t = x * _T27
+        hi = t - (t - x)
+        lo = x - hi
+        x = hi * hi
+        old = csum
+        csum += x
+        frac1 += (old - csum) + x
+        x = 2.0 * hi * lo
+        old = csum
+        csum += x
+        frac2 += (old - csum) + x
+        frac3 += lo * lo
+    h = sqrt(csum - 1.0 + (frac1 + frac2 + frac3))
+    x = h
+    t = x * _T27
+    hi = t - (t - x)
+    lo = x - hi
+    x = -hi * hi
+    old = csum
+    csum += x
+    frac1 += (old - csum) + x
+    x = -2.0 * hi * lo
+    old = csum
+    csum += x
+    frac2 += (old - csum) + x
+    x = -lo * lo
+    old = csum
+    csum += x
+    frac3 += (old - csum) + x
+    x = csum - 1.0 + (frac1 + frac2 + frac3)
+    h += x / (2.0 * h)
+    return h / scale
+
+
+cdef inline double _py_hypot(double x, double y) noexcept nogil:
+    """``math.hypot(x, y)`` of finite x, y, to the last bit (not libm's ``hypot``)."""
+    cdef double a = fabs(x), b = fabs(y)
+    return _vector_norm2(a, b, b if b > a else a)
+
+
+def cfe_hypot(const double[::1] x, const double[::1] y):
+    """float64 (n,): ``math.hypot(x[i], y[i])`` of finite values (what the tests compare)."""
+    out_arr = np.empty(x.shape[0], dtype=np.float64)
+    cdef double[::1] out = out_arr
+    cdef Py_ssize_t i
+    for i in range(x.shape[0]):
+        out[i] = _py_hypot(x[i], y[i])
+    return out_arr
+
+
+def cfe_evaluate(const signed char[:, ::1] grid, cnp.int64_t r0, cnp.int64_t c0,
+                 const cnp.int64_t[:, ::1] cells, const double[:, ::1] points,
+                 const double[::1] ig, double me_x, double me_y, const double[:, ::1] goals,
+                 const double[:, ::1] poses, double obs_mult, double oob_mult, double c_weight,
+                 double d_weight, double i_weight, double radius, double damping, double diag):
+    """One robot's evaluation of its targets (``cfe.allocate.rank`` with the straight-line cost):
+    :func:`cfe_path_lengths`, then ``path_cost``, ``discounts`` and ``utility`` of
+    :mod:`mrexplore.strategies.cfe.allocate` with Python's float operations in Python's order
+    (``tests/strategies/test_cfe_compiled.py`` holds the two equal).
+
+    Args:
+        grid: int8 (rows, cols) merged map; ``(r0, c0)`` the robot's cell.
+        cells: int64 (n, 2) ``(row, col)`` of the targets; ``points``: float64 (n, 2) their
+            centres ``(x, y)`` [m]; ``ig``: float64 (n,) their information gain.
+        me_x, me_y: the robot's position [m].
+        goals, poses: float64 (g, 2) / (p, 2) teammates' goals and positions ``(x, y)`` [m].
+
+    Returns:
+        float64 (n, 8): ``free, nonfree, oob, cost, goal_discount, pose_discount, discount,
+        utility`` per target.
+    """
+    cdef Py_ssize_t n = cells.shape[0], k, j
+    cdef vector[double] free, nonfree, oob, weight
+    cdef double total, cost, dist, gd, pd, high, low, w, px, py
+    out_arr = np.zeros((n, 8), dtype=np.float64)
+    cdef double[:, ::1] out = out_arr
+    with nogil:
+        for j in range(poses.shape[0]):  # the pose damping, min(1, apart / damping)
+            w = 1.0
+            if damping > 0:
+                w = _py_hypot(me_x - poses[j, 0], me_y - poses[j, 1]) / damping
+                if not (w < 1.0):
+                    w = 1.0
+            weight.push_back(w)
+        for k in range(n):
+            _line_lengths(grid, r0, c0, cells[k, 0], cells[k, 1], free, nonfree, oob, &out[k, 0])
+            total = out[k, 0] + obs_mult * out[k, 1] + oob_mult * out[k, 2]
+            cost = total / diag
+            if not (cost < 1.0):
+                cost = 1.0
+            px = points[k, 0]
+            py = points[k, 1]
+            gd = 0.0
+            for j in range(goals.shape[0]):
+                dist = _py_hypot(px - goals[j, 0], py - goals[j, 1])
+                if dist < radius:
+                    gd = gd + (1.0 - gd) * (1.0 - dist / radius)
+            pd = 0.0
+            for j in range(poses.shape[0]):
+                dist = _py_hypot(px - poses[j, 0], py - poses[j, 1])
+                if dist < radius:
+                    pd = (pd + (1.0 - pd) * (1.0 - dist / radius)) * weight[j]
+            high = pd if pd > gd else gd  # Python's max and min: the first on a tie
+            low = pd if pd < gd else gd
+            out[k, 3] = cost
+            out[k, 4] = gd
+            out[k, 5] = pd
+            out[k, 6] = high + (1.0 - high) * low
+            out[k, 7] = -c_weight * cost + i_weight * ig[k] - d_weight * out[k, 6]
+    return out_arr
+
+
+def cfe_detect_maps(const signed char[:, ::1] grid, double frontier_thres, double upper_thres):
+    """The whole-grid part of CFE's detector in one pass: :func:`sobel_unknown`, the magnitude
+    ``|gx| + |gy|`` and :func:`mrexplore.strategies.cfe.detect.frontier_cells` (unknown cells off
+    the border ring with ``frontier_thres <= magnitude <= upper_thres``).
+
+    Returns:
+        ``(gx, gy, magnitude, unknown_count, frontier)``: int32, int32, float64, int32 and bool
+        (rows, cols).
+    """
+    cdef Py_ssize_t rows = grid.shape[0], cols = grid.shape[1], r, c, w = cols + 2
+    gx_arr = np.empty((rows, cols), dtype=np.int32)
+    gy_arr = np.empty((rows, cols), dtype=np.int32)
+    magnitude_arr = np.empty((rows, cols), dtype=np.float64)
+    count_arr = np.empty((rows, cols), dtype=np.int32)
+    frontier_arr = np.zeros((rows, cols), dtype=np.uint8)
+    cdef int[:, ::1] gx = gx_arr
+    cdef int[:, ::1] gy = gy_arr
+    cdef double[:, ::1] magnitude = magnitude_arr
+    cdef int[:, ::1] count = count_arr
+    cdef unsigned char[:, ::1] frontier = frontier_arr
+    cdef vector[int] p  # |value| on a padded copy, ring = 1
+    cdef vector[unsigned char] u  # unknown on a padded copy, ring = unknown
+    cdef int v, x, y
+    cdef double g
+    cdef const int* s
+    cdef const int* m
+    cdef const int* n
+    cdef const unsigned char* us
+    cdef const unsigned char* um
+    cdef const unsigned char* un
+    with nogil:
+        p.assign(w * (rows + 2), 1)
+        u.assign(w * (rows + 2), 1)
+        for r in range(rows):
+            for c in range(cols):
+                v = grid[r, c]
+                p[(r + 1) * w + c + 1] = v if v >= 0 else -v
+                u[(r + 1) * w + c + 1] = v == -1
+        for r in range(rows):
+            s = &p[r * w + 1]  # south row, column c at s[c]
+            m = &p[(r + 1) * w + 1]
+            n = &p[(r + 2) * w + 1]
+            us = &u[r * w + 1]
+            um = &u[(r + 1) * w + 1]
+            un = &u[(r + 2) * w + 1]
+            for c in range(cols):
+                x = (s[c + 1] + 2 * m[c + 1] + n[c + 1]) - (s[c - 1] + 2 * m[c - 1] + n[c - 1])
+                y = (n[c - 1] + 2 * n[c] + n[c + 1]) - (s[c - 1] + 2 * s[c] + s[c + 1])
+                gx[r, c] = x
+                gy[r, c] = y
+                g = <double>((x if x >= 0 else -x) + (y if y >= 0 else -y))
+                magnitude[r, c] = g
+                count[r, c] = (us[c - 1] + us[c] + us[c + 1] + um[c - 1] + um[c + 1]
+                               + un[c - 1] + un[c] + un[c + 1])
+                if (um[c] and g >= frontier_thres and g <= upper_thres and 0 < r < rows - 1
+                        and 0 < c < cols - 1):
+                    frontier[r, c] = 1
+    return gx_arr, gy_arr, magnitude_arr, count_arr, frontier_arr.view(np.bool_)

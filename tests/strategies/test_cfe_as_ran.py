@@ -34,13 +34,13 @@ def observe(t: int, merged: np.ndarray, spec: GridSpec, robot_map: np.ndarray | 
 
 def test_the_cost_normaliser_is_the_diagonal_of_the_merged_map_received(monkeypatch):
     diagonals = []
-    real = cfe_strategy.rank
+    real = cfe_strategy.rank_table
 
     def spy(targets, grid, spec, me, goals, poses, weights):
         diagonals.append(weights.diag)
         return real(targets, grid, spec, me, goals, poses, weights)
 
-    monkeypatch.setattr(cfe_strategy, "rank", spy)
+    monkeypatch.setattr(cfe_strategy, "rank_table", spy)
     cfe = CFE(CFEParams(startup_delay=0.0, filter_latency=0))
     cfe.reset(TeamInfo(1, (Pose(1.5, 1.5),), RES, 0.18, 50.0, 0.5), np.random.default_rng(0))
     small = spec_of(40, 30)

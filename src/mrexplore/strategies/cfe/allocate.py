@@ -301,6 +301,98 @@ def target_cells(
     return targets
 
 
+class TargetTable(NamedTuple):
+    """The goal cells of one ranking as arrays, in (col, row) order (:func:`target_cells`' dict).
+
+    Attributes:
+        rows, cols: int64 (n,) the cells.
+        ig: float64 (n,) their information gain.
+    """
+
+    rows: np.ndarray
+    cols: np.ndarray
+    ig: np.ndarray
+
+    @classmethod
+    def of(cls, targets: dict[tuple[int, int], float]) -> TargetTable:
+        """The table of a ``{(col, row): ig}`` dict."""
+        order = sorted(targets)
+        return cls(np.array([row for _, row in order], dtype=np.int64),
+                   np.array([col for col, _ in order], dtype=np.int64),
+                   np.array([targets[key] for key in order], dtype=np.float64))
+
+
+class CentroidCells(NamedTuple):
+    """What :func:`target_cells` computes alike for every robot of a decision: each centroid's
+    cell, after the validation, and whether it lies off the map (then projected per robot).
+
+    Attributes:
+        rows, cols: int64 (n,) the cells of the centroids kept, in list order.
+        ig: float64 (n,) their information gain.
+        off: bool (n,) off the merged map.
+    """
+
+    rows: np.ndarray
+    cols: np.ndarray
+    ig: np.ndarray
+    off: np.ndarray
+
+
+def centroid_cells(
+    centroids: Sequence[Centroid],
+    spec: GridSpec,
+    magnitude: np.ndarray,
+    unknown_count: np.ndarray,
+    *,
+    validate: bool,
+    frontier_thres: float,
+    upper_thres: float,
+    unknown_cell_thres: int,
+) -> CentroidCells:
+    """:func:`target_cells` up to the robot's projection, on all centroids at once (arguments as
+    there; ``tests/strategies/test_cfe_compiled.py`` holds :func:`targets_of` of this equal to it)."""
+    n_rows, n_cols = spec.shape
+    rows, cols = spec.cell_of(np.array([c.x for c in centroids], dtype=np.float64),
+                              np.array([c.y for c in centroids], dtype=np.float64))
+    ig = np.array([c.ig for c in centroids], dtype=np.float64)
+    off = ~spec.contains_cell(rows, cols)
+    if validate and rows.size:
+        r, c = np.where(off, 0, rows), np.where(off, 0, cols)
+        inner = (rows > 0) & (rows < n_rows - 1) & (cols > 0) & (cols < n_cols - 1)
+        value = magnitude[r, c]
+        edge = inner & (value >= frontier_thres) & (value <= upper_thres)
+        keep = off | edge | (unknown_count[r, c] > unknown_cell_thres)
+        rows, cols, ig, off = rows[keep], cols[keep], ig[keep], off[keep]
+    return CentroidCells(rows, cols, ig, off)
+
+
+def targets_of(cells: CentroidCells, robot_cell: tuple[int, int], shape: tuple[int, int]
+               ) -> TargetTable:
+    """One robot's :class:`TargetTable`: off-map centroids projected onto the border from
+    ``robot_cell``, centroids on one cell collapsed into the last one, sorted by (col, row)."""
+    rows, cols = cells.rows, cells.cols
+    if cells.off.any():
+        rows, cols = rows.copy(), cols.copy()
+        for k in np.flatnonzero(cells.off).tolist():
+            rows[k], cols[k] = project_to_border(int(rows[k]), int(cols[k]), *robot_cell, *shape)
+    key = cols * shape[0] + rows  # (col, row) order: every row is inside the grid now
+    _, first_reversed = np.unique(key[::-1], return_index=True)
+    last = key.size - 1 - first_reversed
+    return TargetTable(rows[last], cols[last], cells.ig[last])
+
+
+def corner_points(spec: GridSpec, rows: np.ndarray, cols: np.ndarray
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`corner_point` of many cells (the same float32 operations): float32 (n,) x, y [m]."""
+    f32 = np.float32
+    res = f32(spec.resolution)
+    return (f32(spec.origin_x) + cols.astype(f32) * res, f32(spec.origin_y) + rows.astype(f32) * res)
+
+
+def _xy(points: Sequence[Point] | Sequence[Pose]) -> np.ndarray:
+    return np.array([(p.x, p.y) for p in points], dtype=np.float64).reshape(-1, 2)
+
+
 def rank(
     targets: dict[tuple[int, int], float],
     grid: np.ndarray,
@@ -320,28 +412,63 @@ def rank(
         team_goals, team_poses: the teammates' current goals and poses.
         weights: allocator constants.
     """
+    return rank_table(TargetTable.of(targets), grid, spec, me, team_goals, team_poses, weights)
+
+
+def rank_table(
+    table: TargetTable,
+    grid: np.ndarray,
+    spec: GridSpec,
+    me: Pose,
+    team_goals: Sequence[Point],
+    team_poses: Sequence[Pose],
+    weights: Weights,
+) -> list[Candidate]:
+    """:func:`rank` of a :class:`TargetTable`. With the straight-line cost, every target's
+    lengths, :func:`path_cost`, :func:`discounts` and :func:`utility` come from one compiled call
+    (``_kernels.cfe_evaluate``, held equal to these rules by ``tests/strategies/test_cfe_compiled.py``).
+    """
+    if weights.planned:
+        return _rank_planned(table, grid, spec, me, team_goals, team_poses, weights)
+    start = spec.cell_of(me.x, me.y)
+    rows, cols = table.rows, table.cols
+    xs, ys = spec.point_of(rows, cols)
+    values = _kernels.cfe_evaluate(
+        np.ascontiguousarray(grid, dtype=np.int8), start[0], start[1],
+        np.ascontiguousarray(np.stack([rows, cols], axis=1), dtype=np.int64),
+        np.ascontiguousarray(np.stack([xs, ys], axis=1), dtype=np.float64),
+        np.ascontiguousarray(table.ig, dtype=np.float64), me.x, me.y, _xy(team_goals),
+        _xy(team_poses), weights.obs_mult, weights.oob_mult, weights.c_weight, weights.d_weight,
+        weights.i_weight, weights.radius, weights.damping, weights.diag)
+    if weights.corner_goals:
+        xs, ys = corner_points(spec, rows, cols)
+    order = np.argsort(-values[:, 7], kind="stable")  # stable: ties keep (col, row) order
+    return [Candidate(row, col, x, y, ig, *v) for row, col, x, y, ig, v in zip(
+        rows[order].tolist(), cols[order].tolist(), xs[order].tolist(), ys[order].tolist(),
+        table.ig[order].tolist(), values[order].tolist(), strict=True)]
+
+
+def _rank_planned(
+    table: TargetTable,
+    grid: np.ndarray,
+    spec: GridSpec,
+    me: Pose,
+    team_goals: Sequence[Point],
+    team_poses: Sequence[Pose],
+    weights: Weights,
+) -> list[Candidate]:
+    """:func:`rank` with the cost along the cheapest path over the merged map."""
     start = spec.cell_of(me.x, me.y)
     out = []
-    field = planned_field(grid, start, weights) if weights.planned else None
-    order = sorted(targets)
-    straight = None
-    if field is None:  # every target's straight line in one compiled call (path_lengths' values)
-        cells = np.array([(row, col) for col, row in order], dtype=np.int64).reshape(-1, 2)
-        straight = _kernels.cfe_path_lengths(np.ascontiguousarray(grid, dtype=np.int8), start[0],
-                                             start[1], cells).tolist()
-    for k, (col, row) in enumerate(order):
-        ig = targets[(col, row)]
+    field = planned_field(grid, start, weights)
+    for row, col, ig in zip(table.rows.tolist(), table.cols.tolist(), table.ig.tolist(), strict=True):
         x, y = spec.point_of(row, col)
-        if field is None:
-            assert straight is not None
-            free, nonfree, oob = straight[k]
-        else:
-            if not np.isfinite(field[0][row, col]):
-                continue  # no plan: the centroid is dropped, like a failed makePlan
-            lengths = planned_lengths(grid, field[1], (row, col))
-            if lengths is None:
-                continue
-            free, nonfree, oob = lengths
+        if not np.isfinite(field[0][row, col]):
+            continue  # no plan: the centroid is dropped, like a failed makePlan
+        lengths = planned_lengths(grid, field[1], (row, col))
+        if lengths is None:
+            continue
+        free, nonfree, oob = lengths
         cost = path_cost(free, nonfree, oob, weights)
         gd, pd, d = discounts(Point(x, y), me, team_goals, team_poses, weights.radius,
                               weights.damping)

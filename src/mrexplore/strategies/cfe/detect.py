@@ -29,7 +29,10 @@ original is our column and "y" our row.
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import math
+from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
@@ -53,24 +56,32 @@ class Centroid(NamedTuple):
     grad: float
 
 
-class Detection(NamedTuple):
+@dataclasses.dataclass(frozen=True)
+class Detection:
     """What one detector pass over a map yields.
 
     Attributes:
         magnitude: float64 (rows, cols) Sobel magnitude ``|gx| + |gy|``.
-        angle: float64 (rows, cols) gradient angle [rad].
         unknown_count: int (rows, cols) unknown cells among the 8 neighbours.
         frontier: bool (rows, cols) frontier cells.
         clusters: list of int64 (n, 2) ``(row, col)`` arrays, every cluster in search order.
         centroids: the centroids of the kept clusters, sorted by (col, row) of their cell.
+        gx, gy: int32 (rows, cols) the Sobel gradients (:func:`sobel`).
     """
 
     magnitude: np.ndarray
-    angle: np.ndarray
     unknown_count: np.ndarray
     frontier: np.ndarray
     clusters: list[np.ndarray]
     centroids: list[Centroid]
+    gx: np.ndarray
+    gy: np.ndarray
+
+    @functools.cached_property
+    def angle(self) -> np.ndarray:
+        """float64 (rows, cols) gradient angle ``atan2(gy, gx)`` [rad] (computed when first
+        read: the detector itself needs it only on the kept clusters' cells)."""
+        return np.arctan2(self.gy, self.gx).astype(np.float64)
 
 
 def _padded_abs(grid: np.ndarray) -> np.ndarray:
@@ -203,9 +214,23 @@ def centroids_of(
 ) -> list[Centroid]:
     """Centroids of the clusters with more than ``cluster_size`` cells, pushed into the unknown.
 
-    Centroids landing on the same cell collapse into the last one (the original's map keyed by
-    cell), and come out sorted by (col, row) of that cell.
+    A centroid's gradient is the mean ``angle`` over its cluster's cells. Centroids landing on
+    the same cell collapse into the last one (the original's map keyed by cell), and come out
+    sorted by (col, row) of that cell.
     """
+    return _centroids(clusters, lambda cells: float(angle[cells[:, 0], cells[:, 1]].mean()),
+                      unknown_count, spec, cluster_size, unknown_cell_thres)
+
+
+def _centroids(
+    clusters: list[np.ndarray],
+    mean_angle: Callable[[np.ndarray], float],
+    unknown_count: np.ndarray,
+    spec: GridSpec,
+    cluster_size: int,
+    unknown_cell_thres: int,
+) -> list[Centroid]:
+    """:func:`centroids_of` with the mean gradient angle of a cluster's cells from ``mean_angle``."""
     largest = max((len(c) for c in clusters), default=0)
     by_cell: dict[tuple[int, int], tuple[int, float]] = {}
     for cells in clusters:
@@ -214,7 +239,7 @@ def centroids_of(
             continue
         row = int(cells[:, 0].sum()) // size
         col = int(cells[:, 1].sum()) // size
-        grad = float(angle[cells[:, 0], cells[:, 1]].mean())
+        grad = mean_angle(cells)
         row, col = push_to_unknown(unknown_count, row, col, grad, unknown_cell_thres)
         by_cell[(col, row)] = (size, grad)
     out = []
@@ -244,13 +269,15 @@ def detect(
         cluster_size: a cluster needs more than this many cells.
         unknown_cell_thres: unknown-neighbour count above which the centroid push stops.
     """
-    # sobel() and unknown_neighbours() in one compiled pass (the same integers)
-    gx, gy, unknown_count = _kernels.sobel_unknown(np.ascontiguousarray(grid, dtype=np.int8))
-    magnitude = (np.abs(gx) + np.abs(gy)).astype(np.float64)
-    angle = np.arctan2(gy, gx).astype(np.float64)
-    frontier = frontier_cells(grid, magnitude, frontier_thres, upper_thres)
+    # sobel(), unknown_neighbours(), the magnitude and frontier_cells() in one compiled pass
+    # (the same integers and comparisons; tests/strategies/test_cfe_compiled.py)
+    gx, gy, magnitude, unknown_count, frontier = _kernels.cfe_detect_maps(
+        np.ascontiguousarray(grid, dtype=np.int8), float(frontier_thres), float(upper_thres))
     clusters = cluster_frontier_cells(frontier, cluster_rad)
-    centroids = centroids_of(
-        clusters, angle, unknown_count, spec, cluster_size, unknown_cell_thres
-    )
-    return Detection(magnitude, angle, unknown_count, frontier, clusters, centroids)
+
+    def mean_angle(cells: np.ndarray) -> float:  # Detection.angle's values on these cells only
+        return float(np.arctan2(gy[cells[:, 0], cells[:, 1]], gx[cells[:, 0], cells[:, 1]]).mean())
+
+    centroids = _centroids(clusters, mean_angle, unknown_count, spec, cluster_size,
+                           unknown_cell_thres)
+    return Detection(magnitude, unknown_count, frontier, clusters, centroids, gx, gy)

@@ -68,7 +68,15 @@ import numpy as np
 from mrexplore.grid import GridSpec, Point, Pose
 from mrexplore.params import ParameterError, did_you_mean, field_names, param, replace_checked
 from mrexplore.strategies.base import Observation, StrategySpec, TeamInfo
-from mrexplore.strategies.cfe.allocate import Candidate, Weights, rank, target_cells
+from mrexplore.strategies.cfe.allocate import (
+    Candidate,
+    CentroidCells,
+    TargetTable,
+    Weights,
+    centroid_cells,
+    rank_table,
+    targets_of,
+)
 from mrexplore.strategies.cfe.detect import Centroid, Detection, detect
 from mrexplore.strategies.cfe.filter import FilterResult, filter_centroids
 
@@ -266,6 +274,8 @@ class CFE:
         self._assigned: list[Centroid] = []
         self._decision = 0
         self._cache: dict[str, tuple[list[np.ndarray], Any]] = {}
+        # this decision's centroid cells, and their targets when no robot projects any
+        self._shared: tuple[int, CentroidCells, TargetTable | None] | None = None
 
     def decide(self, obs: Observation) -> dict[int, Point | None]:
         """One iteration of every robot's module; returns the goals that change."""
@@ -356,16 +366,27 @@ class CFE:
 
     def _ranking(self, i: int, obs: Observation, detection: Detection) -> list[Candidate]:
         """Robot ``i``'s evaluated centroids, best first (``returnFrontiers``)."""
-        p = self.params
-        own = not self._assigned
-        centroids = detection.centroids if own else self._assigned
         me = obs.poses[i]
-        targets = target_cells(
-            centroids, obs.spec, obs.spec.cell_of(me.x, me.y), detection.magnitude,
-            detection.unknown_count, validate=not own, frontier_thres=p.frontier_thres,
-            upper_thres=p.upper_thres, unknown_cell_thres=p.unknown_cell_thres)
         goals, poses = self._teammates(i, obs)
-        return rank(targets, obs.merged, obs.spec, me, goals, poses, self._weights(obs.spec))
+        return rank_table(self._targets(obs, detection, obs.spec.cell_of(me.x, me.y)), obs.merged,
+                          obs.spec, me, goals, poses, self._weights(obs.spec))
+
+    def _targets(self, obs: Observation, detection: Detection, robot_cell: tuple[int, int]
+                 ) -> TargetTable:
+        """``target_cells`` of the robot in ``robot_cell``: the centroids' cells and their
+        validation are the same for every robot of a decision and computed once; only off-map
+        centroids are projected per robot."""
+        p = self.params
+        if self._shared is None or self._shared[0] != self._decision:
+            own = not self._assigned
+            cells = centroid_cells(
+                detection.centroids if own else self._assigned, obs.spec, detection.magnitude,
+                detection.unknown_count, validate=not own, frontier_thres=p.frontier_thres,
+                upper_thres=p.upper_thres, unknown_cell_thres=p.unknown_cell_thres)
+            table = None if cells.off.any() else targets_of(cells, robot_cell, obs.spec.shape)
+            self._shared = (self._decision, cells, table)
+        _, cells, table = self._shared
+        return table if table is not None else targets_of(cells, robot_cell, obs.spec.shape)
 
     def _step_module(self, i: int, obs: Observation, detection: Detection) -> dict[str, Any]:
         """``Robot::explore`` + ``setNewGoal`` for robot ``i``; returns its debug record."""
