@@ -1183,3 +1183,46 @@ def cfe_detect_maps(const signed char[:, ::1] grid, double frontier_thres, doubl
                         and 0 < c < cols - 1):
                     frontier[r, c] = 1
     return gx_arr, gy_arr, magnitude_arr, count_arr, frontier_arr.view(np.bool_)
+
+
+def cfe_merge_members(const double[::1] x, const double[::1] y, const double[::1] grad,
+                      double cluster_rad_m, double cluster_grad):
+    """The linking of :func:`mrexplore.strategies.cfe.filter.merge_centroids` (centroids given
+    in its sorted order): each cluster's members in the rule's order (the first remaining, then
+    every batch found, in list order), with the same stack and pop-the-last-pushed quirk;
+    distances as ``math.hypot``.
+
+    Returns:
+        ``(members, starts)``: int64 (n,) indices, cluster i is ``members[starts[i]:starts[i + 1]]``.
+    """
+    cdef Py_ssize_t n = x.shape[0], i, first_new, k
+    cdef cnp.int64_t current
+    cdef vector[unsigned char] taken
+    cdef vector[cnp.int64_t] stack, members, starts
+    with nogil:
+        taken.assign(n, 0)
+        starts.push_back(0)
+        for i in range(n):
+            if taken[i]:
+                continue
+            taken[i] = 1
+            members.push_back(i)
+            stack.clear()
+            stack.push_back(i)
+            while stack.size():
+                current = stack.back()
+                first_new = stack.size()
+                for k in range(n):
+                    if (not taken[k]
+                            and _py_hypot(x[k] - x[current], y[k] - y[current]) <= cluster_rad_m
+                            and fabs(grad[k] - grad[current]) <= cluster_grad):
+                        stack.push_back(k)
+                for k in range(first_new, <Py_ssize_t>stack.size()):
+                    taken[stack[k]] = 1
+                    members.push_back(stack[k])
+                stack.pop_back()
+            starts.push_back(members.size())
+    members_arr = np.array(<cnp.int64_t[:members.size()]>members.data() if members.size() else [],
+                           dtype=np.int64)
+    starts_arr = np.array(<cnp.int64_t[:starts.size()]>starts.data(), dtype=np.int64)
+    return members_arr, starts_arr

@@ -5,7 +5,8 @@ allocator's straight-line lengths (``_kernels.cfe_path_lengths``) against ``path
 evaluation of a robot's targets (``_kernels.cfe_evaluate``, ``rank_table``) against
 ``path_lengths``, ``path_cost``, ``discounts`` and ``utility``; the shared target cells
 (``centroid_cells`` + ``targets_of``) against ``target_cells``; and the detector's one-pass maps
-(``_kernels.cfe_detect_maps``) against ``sobel``, ``unknown_neighbours`` and ``frontier_cells``.
+(``_kernels.cfe_detect_maps``) against ``sobel``, ``unknown_neighbours`` and ``frontier_cells``;
+the filter's metric clustering (``merge_centroids_compiled``) against ``merge_centroids``.
 Every comparison is ``==`` on floats: the kernels must give the same bits."""
 
 from __future__ import annotations
@@ -40,7 +41,12 @@ from mrexplore.strategies.cfe.detect import (
     sobel_magnitude,
     unknown_neighbours,
 )
-from mrexplore.strategies.cfe.filter import excluded, gradient_walk
+from mrexplore.strategies.cfe.filter import (
+    excluded,
+    gradient_walk,
+    merge_centroids,
+    merge_centroids_compiled,
+)
 
 
 def check_reference(grid, cells, angles, walk_steps, frontier_thres, upper_thres, unknown_thres):
@@ -229,3 +235,20 @@ def test_detect_gives_the_centroids_of_the_whole_grid_angle(seed):
     clusters = cluster_frontier_cells(frontier_cells(grid, sobel_magnitude(grid), 4.0, 8.0), 5)
     want = centroids_of(clusters, angle, unknown_neighbours(grid), spec, 5, 5)
     assert det.centroids == want and len(want) > 0
+
+
+@pytest.mark.parametrize("seed", range(30))
+def test_the_compiled_merge_equals_merge_centroids(seed):
+    rng = np.random.default_rng(2500 + seed)
+    n = int(rng.integers(0, 120))
+    # cell centres at 0.1 m, so that many distances fall exactly on the radius, and a few
+    # gradients, so that differences fall on the threshold; some duplicates
+    x = (rng.integers(0, 80, n) + 0.5) * 0.1
+    y = (rng.integers(0, 80, n) + 0.5) * 0.1
+    grad = rng.choice(np.array([0.0, 0.5, 1.0, -0.25, rng.uniform(-3, 3)]), n)
+    centroids = [Centroid(float(a), float(b), float(rng.uniform(0, 1)), float(g))
+                 for a, b, g in zip(x, y, grad, strict=True)]
+    centroids += centroids[: int(rng.integers(0, 6))]
+    rad, grad_thres = float(rng.choice([1.0, 3.0, 0.3])), float(rng.choice([0.5, 0.25, 6.0]))
+    want = merge_centroids(centroids, rad, grad_thres)
+    assert merge_centroids_compiled(centroids, rad, grad_thres) == want

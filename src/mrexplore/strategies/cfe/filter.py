@@ -231,6 +231,24 @@ def merge_centroids(
     return merged
 
 
+def merge_centroids_compiled(
+    centroids: Sequence[Centroid], cluster_rad_m: float, cluster_grad: float
+) -> list[Centroid]:
+    """:func:`merge_centroids`, its linking compiled (``_kernels.cfe_merge_members``, the same
+    members in the same order; ``tests/strategies/test_cfe_compiled.py`` holds the two equal)."""
+    by_key = {(c.x, c.y): c for c in centroids}
+    remaining = [by_key[key] for key in sorted(by_key)]
+    if not remaining:
+        return []
+    values = np.array(remaining, dtype=np.float64)
+    members, starts = _kernels.cfe_merge_members(
+        np.ascontiguousarray(values[:, 0]), np.ascontiguousarray(values[:, 1]),
+        np.ascontiguousarray(values[:, 3]), float(cluster_rad_m), float(cluster_grad))
+    bounds = starts.tolist()
+    return [Centroid(*(float(v) for v in values[members[a:b]].mean(axis=0)))
+            for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
+
+
 def filter_centroids(
     centroids: Sequence[Centroid],
     robot_maps: Sequence[np.ndarray],
@@ -261,5 +279,5 @@ def filter_centroids(
         upper_thres=upper_thres,
         unknown_thres=unknown_thres,
     )
-    merged = merge_centroids(survivors, cluster_rad_m, cluster_grad)
+    merged = merge_centroids_compiled(survivors, cluster_rad_m, cluster_grad)
     return FilterResult(survivors, dropped, merged)
