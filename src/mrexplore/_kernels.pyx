@@ -831,14 +831,6 @@ cdef double _pairwise_sum(const double* a, Py_ssize_t n) noexcept nogil:
     return _pairwise_sum(a, n2) + _pairwise_sum(a + n2, n - n2)
 
 
-cdef inline cnp.int64_t _floor_div(cnp.int64_t a, cnp.int64_t b) noexcept nogil:
-    """numpy's floor_divide for b > 0."""
-    cdef cnp.int64_t q = a // b
-    if (a % b != 0) and (a < 0):
-        q -= 1
-    return q
-
-
 cdef double _DIAGONAL = hypot(1.0, 1.0)  # the length of a diagonal step, as numpy's np.hypot
 
 
@@ -848,7 +840,8 @@ cdef void _line_lengths(const signed char[:, ::1] grid, cnp.int64_t r0, cnp.int6
     """``out[0:3]`` = ``(free, nonfree, oob)`` of the straight line from ``(r0, c0)`` to
     ``(r1, c1)`` (one goal of :func:`cfe_path_lengths`; the vectors are scratch space)."""
     cdef Py_ssize_t rows = grid.shape[0], cols = grid.shape[1]
-    cdef cnp.int64_t n, k, d_row, d_col, pr, pc, r, c
+    cdef cnp.int64_t n, k, d_row, d_col, r, c, rem_r, rem_c
+    cdef bint moved_r, moved_c
     cdef double step
     d_row = r1 - r0
     d_col = c1 - c0
@@ -858,20 +851,40 @@ cdef void _line_lengths(const signed char[:, ::1] grid, cnp.int64_t r0, cnp.int6
     free.clear()
     nonfree.clear()
     oob.clear()
-    pr = r0
-    pc = c0
+    # cell k is r0 + floor((2 k d_row + n) / 2n) (line_cells): the quotient and remainder carried
+    # from step to step (the numerator grows by 2 d_row, |2 d_row| <= 2n: one carry at most)
+    r = r0
+    c = c0
+    rem_r = n
+    rem_c = n
     for k in range(1, n + 1):
-        r = r0 + _floor_div(2 * k * d_row + n, 2 * n)
-        c = c0 + _floor_div(2 * k * d_col + n, 2 * n)
-        step = _DIAGONAL if r != pr and c != pc else 1.0  # hypot(dr, dc) of a unit step
+        rem_r += 2 * d_row
+        moved_r = True
+        if rem_r >= 2 * n:
+            rem_r -= 2 * n
+            r += 1
+        elif rem_r < 0:
+            rem_r += 2 * n
+            r -= 1
+        else:
+            moved_r = False
+        rem_c += 2 * d_col
+        moved_c = True
+        if rem_c >= 2 * n:
+            rem_c -= 2 * n
+            c += 1
+        elif rem_c < 0:
+            rem_c += 2 * n
+            c -= 1
+        else:
+            moved_c = False
+        step = _DIAGONAL if moved_r and moved_c else 1.0  # hypot(dr, dc) of a unit step
         if r < 0 or r >= rows or c < 0 or c >= cols:
             oob.push_back(step)
         elif grid[r, c] == 0:
             free.push_back(step)
         else:
             nonfree.push_back(step)
-        pr = r
-        pc = c
     out[0] = 0.0 + _pairwise_sum(free.data(), free.size())
     out[1] = 0.0 + _pairwise_sum(nonfree.data(), nonfree.size())
     out[2] = 0.0 + _pairwise_sum(oob.data(), oob.size())
