@@ -230,6 +230,9 @@ def discounts(
 ) -> tuple[float, float, float]:
     """Goal, pose and combined discount of a target ``point`` [m] (``cellDiscount``).
 
+    The rule as written; :func:`rank_table` reads the same values for all its targets at once
+    from ``_kernels.cfe_evaluate`` (with :func:`path_cost` and :func:`utility`).
+
     Args:
         point: the target [m].
         me: this robot's pose (for the pose damping).
@@ -276,6 +279,9 @@ def target_cells(
     unknown_cell_thres: int,
 ) -> dict[tuple[int, int], float]:
     """The goal cells ``{(col, row): ig}`` that the allocator evaluates (``compileCentroid``).
+
+    The rule as written; CFE runs it on arrays, the validation once per decision for every robot
+    (:func:`centroid_cells`, then :func:`targets_of` per robot).
 
     Args:
         centroids: the filter's list, or the robot's own centroids.

@@ -197,6 +197,8 @@ def merge_centroids(
 ) -> list[Centroid]:
     """Step 3: transitive clustering by distance and gradient; members are averaged.
 
+    The rule as written; :func:`filter_centroids` runs :func:`merge_centroids_compiled`.
+
     Args:
         centroids: the survivors.
         cluster_rad_m: link distance [m] (inclusive).
