@@ -15,6 +15,7 @@ import numpy as np
 
 cimport numpy as cnp
 from libc.math cimport INFINITY, cos, fabs, floor, frexp, hypot, ldexp, sin, sqrt
+from libcpp.algorithm cimport sort
 from libcpp.pair cimport pair
 from libcpp.queue cimport priority_queue
 from libcpp.vector cimport vector
@@ -543,42 +544,47 @@ def cluster_cells(const unsigned char[:, ::1] frontier, int rad):
     cdef int rows = frontier.shape[0], cols = frontier.shape[1], r, c, rr, cc, r0, r1, c0, c1, sr, sc
     cdef vector[unsigned char] remaining, visited
     cdef vector[int] stack, members
-    cdef vector[cnp.int64_t] starts
-    cdef size_t first_new, i
+    cdef vector[cnp.int64_t] starts, seeds
+    cdef size_t first_new, i, seed
     with nogil:
         remaining.resize(rows * cols)
         visited.assign(rows * cols, 0)
         for r in range(rows):
             for c in range(cols):
                 remaining[r * cols + c] = frontier[r, c]
+                if frontier[r, c]:
+                    seeds.push_back(<cnp.int64_t>c * rows + r)
+        # the frontier cells in column-major order: the scan's seeds without a strided pass
+        sort(seeds.begin(), seeds.end())
         starts.push_back(0)
-        for sc in range(cols):
-            for sr in range(rows):
-                if not remaining[sr * cols + sc]:
-                    continue
-                remaining[sr * cols + sc] = 0
-                stack.clear()
-                stack.push_back(sr * cols + sc)
-                while stack.size():
-                    r = stack.back() // cols
-                    c = stack.back() - r * cols
-                    r0 = r - rad if r - rad > 1 else 1
-                    r1 = r + rad if r + rad < rows - 2 else rows - 2
-                    c0 = c - rad if c - rad > 1 else 1
-                    c1 = c + rad if c + rad < cols - 2 else cols - 2
-                    if r1 > r0 and c1 > c0:
-                        first_new = stack.size()
-                        for cc in range(c0, c1):
-                            for rr in range(r0, r1):
-                                if frontier[rr, cc] and not visited[rr * cols + cc]:
-                                    stack.push_back(rr * cols + cc)
-                                    members.push_back(rr * cols + cc)
-                                    remaining[rr * cols + cc] = 0
+        for seed in range(seeds.size()):
+            sc = <int>(seeds[seed] // rows)
+            sr = <int>(seeds[seed] - <cnp.int64_t>sc * rows)
+            if not remaining[sr * cols + sc]:
+                continue
+            remaining[sr * cols + sc] = 0
+            stack.clear()
+            stack.push_back(sr * cols + sc)
+            while stack.size():
+                r = stack.back() // cols
+                c = stack.back() - r * cols
+                r0 = r - rad if r - rad > 1 else 1
+                r1 = r + rad if r + rad < rows - 2 else rows - 2
+                c0 = c - rad if c - rad > 1 else 1
+                c1 = c + rad if c + rad < cols - 2 else cols - 2
+                if r1 > r0 and c1 > c0:
+                    first_new = stack.size()
+                    for cc in range(c0, c1):
                         for rr in range(r0, r1):
-                            for cc in range(c0, c1):
-                                visited[rr * cols + cc] = 1
-                    stack.pop_back()
-                starts.push_back(members.size())
+                            if frontier[rr, cc] and not visited[rr * cols + cc]:
+                                stack.push_back(rr * cols + cc)
+                                members.push_back(rr * cols + cc)
+                                remaining[rr * cols + cc] = 0
+                    for rr in range(r0, r1):
+                        for cc in range(c0, c1):
+                            visited[rr * cols + cc] = 1
+                stack.pop_back()
+            starts.push_back(members.size())
     cells = np.empty((members.size(), 2), dtype=np.int64)
     starts_arr = np.empty(starts.size(), dtype=np.int64)
     cdef cnp.int64_t[:, ::1] out = cells

@@ -252,3 +252,20 @@ def test_the_compiled_merge_equals_merge_centroids(seed):
     rad, grad_thres = float(rng.choice([1.0, 3.0, 0.3])), float(rng.choice([0.5, 0.25, 6.0]))
     want = merge_centroids(centroids, rad, grad_thres)
     assert merge_centroids_compiled(centroids, rad, grad_thres) == want
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_the_compiled_clustering_seeds_in_column_major_order(seed):
+    # cluster_cells takes its seeds from a sorted list of the frontier cells: on long, narrow
+    # and wide grids the same clusters, in the same order, as the plain scan
+    from reference import cluster_frontier_cells_reference
+
+    rng = np.random.default_rng(2900 + seed)
+    shape = (int(rng.integers(1, 160)), int(rng.integers(1, 160)))
+    shape = shape if seed % 3 else (shape[0], int(rng.integers(1, 6)))
+    frontier = rng.random(shape) < rng.uniform(0.01, 0.4)
+    rad = int(rng.integers(1, 7))
+    got, want = cluster_frontier_cells(frontier, rad), cluster_frontier_cells_reference(frontier, rad)
+    assert len(got) == len(want)
+    for a, b in zip(got, want, strict=True):
+        np.testing.assert_array_equal(a, b)
