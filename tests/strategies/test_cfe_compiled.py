@@ -12,6 +12,7 @@ Every comparison is ``==`` on floats: the kernels must give the same bits."""
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
 import pytest
@@ -106,6 +107,9 @@ def random_map(rng, rows, cols, p=(1.0, 2.0, 0.5)):
                       p=rng.dirichlet(p))
 
 
+@pytest.mark.skipif(sys.version_info[:2] != (3, 11),
+                    reason="cfe_hypot restates CPython 3.11's math.hypot; other versions round "
+                           "some hard cases differently")
 def test_hypot_is_pythons_to_the_last_bit():
     # libm's hypot differs from math.hypot in the last bit on ~0.6 % of random pairs; the hard
     # cases are the near-Pythagorean ones (3-4-5 multiples), where rounding is closest to a tie
