@@ -38,9 +38,10 @@ def observation(t, grid, spec, poses, goals=None, statuses=None, stamp=0) -> Obs
 
 def started(n, **params) -> fplus.FPlus:
     """An fplus for ``n`` robots with the hand-worked settings: 3-cell clusters count, a gain of
-    1 s per metre of frontier, no area gain, no near radius, no clearance."""
+    1 s per metre of frontier, no area gain, no shared-view discount, no near radius, no
+    clearance."""
     settings = dict(clearance=0.0, min_cluster=3, gain_weight=1.0, area_weight=0.0,
-                    near_radius=0.0) | params
+                    share_weight=0.0, near_radius=0.0) | params
     strategy = fplus.FPlus(fplus.FPlusParams(**settings))
     strategy.reset(TeamInfo(n_robots=n, start_poses=(Pose(0, 0, 0),) * n, resolution=0.1,
                             robot_radius=0.0, sensor_range=50.0, goal_tolerance=0.05),
@@ -164,3 +165,63 @@ def test_a_robot_with_no_path_under_the_clearance_rule_goes_to_its_nearest_front
     # a goal under way is kept, not sent again at every decision
     busy = observation(1.0, grid, spec, [ROBOT], goals=[LEFT], statuses=[GoalStatus.ACTIVE], stamp=1)
     assert started(1, clearance=0.1).decide(busy) == {}
+
+
+def test_shared_unknown_by_hand():
+    # one row, unknown but for col 2; the square of half side 1 around col 3 covers cols 2-4
+    g = np.full((1, 6), UNKNOWN, dtype=np.int8)
+    g[0, 2] = FREE
+    # around col 0 (cols 0-1): nothing in common; col 1 (0-2): col 2, free; col 5 (4-5): col 4
+    np.testing.assert_array_equal(fplus.shared_unknown(g, np.array([0, 1, 5, -1]), 3, 1),
+                                  [0, 0, 1, 0])
+    assert fplus.shared_unknown(g, np.array([4]), -1, 1).tolist() == [0]  # no teammate goal
+
+
+@pytest.fixture
+def two_corridors():
+    """Two 3-cell wide corridors (rows 1-3 and 5-7, cols 2-17) split by a wall (row 4, cols 2-15)
+    and joined at their right ends (cols 16-17). Unknown: cols 0-1 (rows 1-7, one unknown region
+    behind both left ends) and cols 18-19. Frontier clusters: BL (col 2, rows 1-3), TL (col 2,
+    rows 5-7), RIGHT (col 17, rows 1-7)."""
+    spec = GridSpec(rows=9, cols=20, resolution=0.1, origin_x=0.0, origin_y=0.0)
+    grid = np.full(spec.shape, UNKNOWN, dtype=np.int8)
+    grid[1:8, 2:18] = FREE
+    grid[4, 2:16] = OCCUPIED
+    grid[0, :] = grid[8, :] = OCCUPIED
+    return grid, spec
+
+
+def test_a_teammate_s_view_is_not_gained_twice(two_corridors):
+    grid, spec = two_corridors
+    # robot 0 at cell (2, 5), robot 1 at (6, 9); no frontier gain. Path costs: 0 -> BL 3 cells
+    # (1 s at 0.3 m/s), 1 -> TL 7 cells (2.33 s), 1 -> RIGHT 8 cells (2.67 s), the others longer
+    poses = [(0.55, 0.25), (0.95, 0.65)]
+    bl, tl, right = Point(0.25, 0.25), Point(0.25, 0.65), Point(1.75, 0.65)
+    obs = observation(0.0, grid, spec, poses)
+    assert started(2, gain_weight=0.0, share_weight=0.0).decide(obs) == {0: bl, 1: tl}
+    # robot 0 (the cheaper) keeps BL; squares of half side 3 cells around (2, 2) and (6, 2) meet
+    # in rows 3-5, cols 0-5, where cols 0-1 are unknown: 6 cells = 0.06 m^2, at 10 s/m^2 0.6 s
+    # more for TL: 2.93 s > 2.67 s, robot 1 takes RIGHT
+    strategy = started(2, gain_weight=0.0, share_weight=10.0, share_radius=0.3)
+    assert strategy.decide(obs) == {0: bl, 1: right}
+    # at 5 s/m^2 (0.3 s: 2.63 s < 2.67 s) it still takes TL
+    assert started(2, gain_weight=0.0, share_weight=5.0, share_radius=0.3).decide(obs) == {
+        0: bl, 1: tl}
+
+
+def test_the_cells_beside_a_robot_are_left_to_the_others_on_its_first_leg(corridor):
+    grid, spec = corridor
+    strategy = started(1, start_radius=0.5)
+    # LEFT's nearest cell is 4 cells (0.4 m) away: on the first leg it is left out
+    assert strategy.decide(observation(0.0, grid, spec, [ROBOT])) == {0: RIGHT}
+    moving = dict(goals=[RIGHT], statuses=[GoalStatus.ACTIVE])
+    assert strategy.decide(observation(1.0, grid, spec, [ROBOT], stamp=1, **moving)) == {}
+    # the first goal ended: the first leg is over, the nearer LEFT is taken again
+    done = dict(goals=[RIGHT], statuses=[GoalStatus.SUCCEEDED])
+    assert strategy.decide(observation(2.0, grid, spec, [ROBOT], stamp=2, **done)) == {0: LEFT}
+    only_left = grid.copy()
+    only_left[1:4, 18] = FREE  # the right end closed by a wall: LEFT is the only cluster...
+    only_left[1:4, 19] = OCCUPIED
+    # ...so it is taken on the first leg too
+    assert started(1, start_radius=0.5).decide(
+        observation(0.0, only_left, spec, [ROBOT])) == {0: LEFT}

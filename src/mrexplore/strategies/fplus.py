@@ -39,7 +39,7 @@ import numpy as np
 
 from mrexplore.grid import UNKNOWN, Point
 from mrexplore.params import param
-from mrexplore.strategies.base import GoalStatus, Observation, StrategySpec
+from mrexplore.strategies.base import GoalStatus, Observation, StrategySpec, TeamInfo
 from mrexplore.strategies.baseline_common import (
     NO_PATH,
     BlacklistedAssigner,
@@ -61,10 +61,20 @@ class FPlusParams:
                                "the goal cell is worth [s/m^2]", ge=0.0)
     area_radius: float = param(2.0, "half side of the square around a goal cell whose unknown cells "
                                "count for area_weight [m]", gt=0.0)
+    share_weight: float = param(1.0, "time a square metre of unknown cells that a teammate's goal "
+                                "will see is taken off the gain for another robot: the cost of "
+                                "unknown cells within share_radius of both goals [s/m^2]",
+                                ge=0.0)
+    share_radius: float = param(3.0, "half side of the squares around a goal and a teammate's goal "
+                                "whose common unknown cells count for share_weight [m]", gt=0.0)
     switch_margin: float = param(5.0, "a robot's current cluster costs this much less for it [s]",
                                  ge=0.0)
     near_radius: float = param(0.0, "frontier cells this close to a robot are left to the others "
                                "while it has any other cluster to go to [m]", ge=0.0)
+    start_radius: float = param(2.0, "on its first leg (until its first goal ends or is "
+                                "replaced) a robot leaves to the others the clusters whose "
+                                "nearest cell is this close to it (path) while it has any other "
+                                "cluster to go to [m]; 0: off", ge=0.0)
     keep_radius: float = param(0.3, "a goal belongs to a cluster with a cell this close [m]", ge=0.0)
     spread_penalty: float = param(20.0, "extra cost per robot already on a cluster, for robots "
                                   "left over [s]", ge=0.0)
@@ -134,6 +144,39 @@ def unknown_near(merged: np.ndarray, cells: np.ndarray, half: int) -> np.ndarray
     return np.where(cells >= 0, count, 0)
 
 
+def integral_unknown(merged: np.ndarray) -> np.ndarray:
+    """int64 (rows + 1, cols + 1) integral image of the unknown cells: entry ``[r, c]`` counts the
+    unknown cells of ``merged[:r, :c]``."""
+    rows, cols = merged.shape
+    integral = np.zeros((rows + 1, cols + 1), dtype=np.int64)
+    integral[1:, 1:] = (merged == UNKNOWN).cumsum(0).cumsum(1)
+    return integral
+
+
+def shared_unknown(merged: np.ndarray, cells: np.ndarray, other: int, half: int) -> np.ndarray:
+    """Unknown cells in both the square of half side ``half`` [cells] around each flat index of
+    ``cells`` and the one around the flat index ``other`` (0 where either is -1, or the squares
+    do not meet).
+
+    Examples:
+        >>> g = np.full((1, 6), -1, dtype=np.int8)
+        >>> g[0, 2] = 0
+        >>> shared_unknown(g, np.array([0, 1, 4, -1]), 3, 1)  # meets cols 2-4 in: -, 2, 3-4, -
+        array([0, 0, 2, 0])
+    """
+    rows, cols = merged.shape
+    integral = integral_unknown(merged)
+    r, c = np.divmod(np.maximum(cells, 0), cols)
+    ro, co = divmod(max(other, 0), cols)
+    r0 = np.clip(np.maximum(r, ro) - half, 0, rows)
+    r1 = np.clip(np.minimum(r, ro) + half + 1, 0, rows)
+    c0 = np.clip(np.maximum(c, co) - half, 0, cols)
+    c1 = np.clip(np.minimum(c, co) + half + 1, 0, cols)
+    r1, c1 = np.maximum(r1, r0), np.maximum(c1, c0)
+    count = integral[r1, c1] - integral[r0, c1] - integral[r1, c0] + integral[r0, c0]
+    return np.where((cells >= 0) & (other >= 0), count, 0)
+
+
 def assign(cost: np.ndarray, spread_penalty: float) -> dict[int, int]:
     """Robot -> cluster: least total cost one-to-one; robots left over take their cheapest cluster
     with ``spread_penalty`` added per robot already on it. ``inf`` entries are never used.
@@ -178,6 +221,11 @@ class FPlus(BlacklistedAssigner):
         sizes = np.bincount(costs.labels.ravel(), minlength=costs.cost.shape[1] + 1)[1:]
         res = obs.spec.resolution
         cost = time_costs(costs.cost, sizes, res, p)
+        if p.start_radius > 0:
+            self._end_first_legs(obs)
+            beside = (costs.cost * res <= p.start_radius) & self.starting[:, None]
+            others = (np.isfinite(costs.cost) & ~beside).any(axis=1)
+            cost[beside & others[:, None]] = np.inf
         if p.area_weight > 0:
             half = int(round(p.area_radius / res))
             cost -= p.area_weight * unknown_near(obs.merged, costs.cell, half) * res * res
@@ -187,6 +235,10 @@ class FPlus(BlacklistedAssigner):
             if k is not None and np.isfinite(cost[i, k]):
                 cost[i, k] -= p.switch_margin
         assignment = assign(cost, p.spread_penalty)
+        if p.share_weight > 0 and len(assignment) > 1:
+            cost = cost + p.share_weight * res * res * self._shared(obs, costs, assignment,
+                                                                    heading, cost)
+            assignment = assign(cost, p.spread_penalty)
         goals: dict[int, Point | None] = {}
         for i in range(self.team.n_robots):
             if not obs.is_alive(i):
@@ -205,7 +257,46 @@ class FPlus(BlacklistedAssigner):
             if assignment[i] == heading[i]:
                 continue  # still on its way to the same cluster: do not restart navigation
             goals[i] = point_of_flat(obs.spec, int(costs.cell[i, assignment[i]]))
-        return {i: g for i, g in goals.items() if g != obs.goals[i]}
+        sent = {i: g for i, g in goals.items() if g != obs.goals[i]}
+        for i, g in sent.items():
+            if self.first_goal[i] is None and g is not None:
+                self.first_goal[i] = g
+        return sent
+
+    def reset(self, team: TeamInfo, rng: np.random.Generator) -> None:
+        super().reset(team, rng)
+        self.first_goal: list[Point | None] = [None] * team.n_robots
+        self.starting = np.ones(team.n_robots, dtype=bool)
+
+    def _end_first_legs(self, obs: Observation) -> None:
+        """A robot's first leg ends when its first goal is no longer the one under way."""
+        for i, first in enumerate(self.first_goal):
+            if first is not None and (obs.goals[i] != first or obs.statuses[i] not in (
+                    GoalStatus.ACTIVE, GoalStatus.PENDING)):
+                self.starting[i] = False
+
+    def _shared(self, obs: Observation, costs, assignment: dict[int, int],
+                heading: dict[int, int | None], cost: np.ndarray) -> np.ndarray:
+        """int64 (robots, n): for each robot and cluster, the unknown cells its goal cell shares
+        (squares of half side ``share_radius``) with the goals of the teammates that come before
+        it, in the order of their costs in ``assignment`` (cheapest first: the robot that gains
+        most keeps its claim, the next avoids what it will see, and so on; no pair discounts each
+        other, which would let both leave the region)."""
+        assert self.team is not None
+        spec, p = obs.spec, self.params
+        half = int(round(p.share_radius / spec.resolution))
+        order = sorted(assignment, key=lambda j: cost[j, assignment[j]])
+        shared = np.zeros(cost.shape, dtype=np.int64)
+        for rank, i in enumerate(order):
+            for j in order[:rank]:
+                goal = obs.goals[j]
+                if assignment[j] == heading[j] and goal is not None:  # its goal under way is kept
+                    r, c = spec.cell_of(goal.x, goal.y)
+                    other = int(r) * spec.cols + int(c)
+                else:
+                    other = int(costs.cell[j, assignment[j]])
+                shared[i] += shared_unknown(obs.merged, costs.cell[i], other, half)
+        return shared
 
     def _nearest_frontier(self, obs: Observation, i: int, labels: np.ndarray) -> Point | None:
         """The frontier cell nearest to robot ``i`` in a straight line, outside its blacklist and
