@@ -38,10 +38,10 @@ def observation(t, grid, spec, poses, goals=None, statuses=None, stamp=0) -> Obs
 
 def started(n, **params) -> fplus.FPlus:
     """An fplus for ``n`` robots with the hand-worked settings: 3-cell clusters count, a gain of
-    1 s per metre of frontier, no area gain, no shared-view discount, no near radius, no
-    clearance."""
+    1 s per metre of frontier, no area gain, no shared-view discount, no near or start radius,
+    no clearance."""
     settings = dict(clearance=0.0, min_cluster=3, gain_weight=1.0, area_weight=0.0,
-                    share_weight=0.0, near_radius=0.0) | params
+                    share_weight=0.0, near_radius=0.0, start_radius=0.0) | params
     strategy = fplus.FPlus(fplus.FPlusParams(**settings))
     strategy.reset(TeamInfo(n_robots=n, start_poses=(Pose(0, 0, 0),) * n, resolution=0.1,
                             robot_radius=0.0, sensor_range=50.0, goal_tolerance=0.05),

@@ -9,7 +9,8 @@ blacklist of :mod:`mrexplore.strategies.baseline_common`, and the optimal one-to
 What each part answers (the measurements are in docs/strategies.md):
 
 1. **Time, not cells, with a gain.** ``C[robot, cluster] = path [m] / speed - gain_weight *
-   min(frontier length [m], gain_cap)``: a short walk to a long frontier beats a slightly shorter
+   min(frontier length [m], gain_cap) - area_weight * unknown area [m^2] within area_radius of
+   the goal cell``: a short walk to a long frontier beats a slightly shorter
    walk to a sliver, which is where nearest-frontier strategies pick up crumbs and come back.
 2. **One robot per cluster** (the assignment): no bunching while there are as many clusters as
    robots. Robots left over share, but a cluster already taken costs ``spread_penalty`` [s] more
@@ -26,7 +27,19 @@ What each part answers (the measurements are in docs/strategies.md):
    its 180 degree laser, at the start of a run and after each stop) are left out for that robot
    while any other cluster is in reach: turning round to see them costs seconds for a few cells,
    and they are seen on the way past or by a teammate.
-6. **No unreachable goals twice.** A goal that ended ABORTED is avoided by that robot for
+6. **A teammate's view is not gained twice.** After a first assignment the robots are taken in
+   the order of their assigned costs (cheapest first), and for each every cluster costs
+   ``share_weight`` [s/m^2] more per square metre of unknown cells that the square of half side
+   ``share_radius`` around its goal cell shares with the squares around the goals of the robots
+   before it; then the assignment is solved again. Two robots sent to the two ends of one unseen
+   pocket, or down one corridor side by side, see the same cells; the second is sent to another
+   region instead (seen on blocks, docs/strategies.md).
+7. **Start: the cells behind the laser are left to the others.** On its first leg (until its
+   first goal ends or is replaced) a robot leaves out the clusters whose nearest cell is within
+   ``start_radius`` [m] of it (path) while it has any other cluster to go to: at the start each
+   robot's 180 degree laser leaves the cells behind it unknown, and turning round to each of them
+   in turn cost up to 10 s before the first robot left its start.
+8. **No unreachable goals twice.** A goal that ended ABORTED is avoided by that robot for
    ``blacklist_time`` [s] around ``blacklist_radius`` [m] (longer than the baselines' 60 s: an
    aborted frontier is usually behind a gap the robot cannot pass).
 """
@@ -46,7 +59,7 @@ from mrexplore.strategies.baseline_common import (
     nothing_new,
     point_of_flat,
 )
-from mrexplore.strategies.hungarian import cluster_costs
+from mrexplore.strategies.hungarian import ClusterCosts, cluster_costs
 
 
 @dataclasses.dataclass(frozen=True)
@@ -275,7 +288,7 @@ class FPlus(BlacklistedAssigner):
                     GoalStatus.ACTIVE, GoalStatus.PENDING)):
                 self.starting[i] = False
 
-    def _shared(self, obs: Observation, costs, assignment: dict[int, int],
+    def _shared(self, obs: Observation, costs: ClusterCosts, assignment: dict[int, int],
                 heading: dict[int, int | None], cost: np.ndarray) -> np.ndarray:
         """int64 (robots, n): for each robot and cluster, the unknown cells its goal cell shares
         (squares of half side ``share_radius``) with the goals of the teammates that come before
