@@ -9,7 +9,8 @@ blacklist of :mod:`mrexplore.strategies.baseline_common`, and the optimal one-to
 What each part answers (the measurements are in docs/strategies.md):
 
 1. **Time, not cells, with a gain.** ``C[robot, cluster] = path [m] / speed - gain_weight *
-   min(frontier length [m], gain_cap)``: a short walk to a long frontier beats a slightly shorter
+   min(frontier length [m], gain_cap) - area_weight * unknown area [m^2] within area_radius of
+   the goal cell``: a short walk to a long frontier beats a slightly shorter
    walk to a sliver, which is where nearest-frontier strategies pick up crumbs and come back.
 2. **One robot per cluster** (the assignment): no bunching while there are as many clusters as
    robots. Robots left over share, but a cluster already taken costs ``spread_penalty`` [s] more
@@ -26,7 +27,19 @@ What each part answers (the measurements are in docs/strategies.md):
    its 180 degree laser, at the start of a run and after each stop) are left out for that robot
    while any other cluster is in reach: turning round to see them costs seconds for a few cells,
    and they are seen on the way past or by a teammate.
-6. **No unreachable goals twice.** A goal that ended ABORTED is avoided by that robot for
+6. **A teammate's view is not gained twice.** After a first assignment the robots are taken in
+   the order of their assigned costs (cheapest first), and for each every cluster costs
+   ``share_weight`` [s/m^2] more per square metre of unknown cells that the square of half side
+   ``share_radius`` around its goal cell shares with the squares around the goals of the robots
+   before it; then the assignment is solved again. Two robots sent to the two ends of one unseen
+   pocket, or down one corridor side by side, see the same cells; the second is sent to another
+   region instead (seen on blocks, docs/strategies.md).
+7. **Start: the cells behind the laser are left to the others.** On its first leg (until its
+   first goal ends or is replaced) a robot leaves out the clusters whose nearest cell is within
+   ``start_radius`` [m] of it (path) while it has any other cluster to go to: at the start each
+   robot's 180 degree laser leaves the cells behind it unknown, and turning round to each of them
+   in turn cost up to 10 s before the first robot left its start.
+8. **No unreachable goals twice.** A goal that ended ABORTED is avoided by that robot for
    ``blacklist_time`` [s] around ``blacklist_radius`` [m] (longer than the baselines' 60 s: an
    aborted frontier is usually behind a gap the robot cannot pass).
 """
@@ -39,14 +52,14 @@ import numpy as np
 
 from mrexplore.grid import UNKNOWN, Point
 from mrexplore.params import param
-from mrexplore.strategies.base import GoalStatus, Observation, StrategySpec
+from mrexplore.strategies.base import GoalStatus, Observation, StrategySpec, TeamInfo
 from mrexplore.strategies.baseline_common import (
     NO_PATH,
     BlacklistedAssigner,
     nothing_new,
     point_of_flat,
 )
-from mrexplore.strategies.hungarian import cluster_costs
+from mrexplore.strategies.hungarian import ClusterCosts, cluster_costs
 
 
 @dataclasses.dataclass(frozen=True)
@@ -61,10 +74,20 @@ class FPlusParams:
                                "the goal cell is worth [s/m^2]", ge=0.0)
     area_radius: float = param(2.0, "half side of the square around a goal cell whose unknown cells "
                                "count for area_weight [m]", gt=0.0)
+    share_weight: float = param(1.0, "time a square metre of unknown cells that a teammate's goal "
+                                "will see is taken off the gain for another robot: the cost of "
+                                "unknown cells within share_radius of both goals [s/m^2]",
+                                ge=0.0)
+    share_radius: float = param(3.0, "half side of the squares around a goal and a teammate's goal "
+                                "whose common unknown cells count for share_weight [m]", gt=0.0)
     switch_margin: float = param(5.0, "a robot's current cluster costs this much less for it [s]",
                                  ge=0.0)
     near_radius: float = param(0.0, "frontier cells this close to a robot are left to the others "
                                "while it has any other cluster to go to [m]", ge=0.0)
+    start_radius: float = param(2.0, "on its first leg (until its first goal ends or is "
+                                "replaced) a robot leaves to the others the clusters whose "
+                                "nearest cell is this close to it (path) while it has any other "
+                                "cluster to go to [m]; 0: off", ge=0.0)
     keep_radius: float = param(0.3, "a goal belongs to a cluster with a cell this close [m]", ge=0.0)
     spread_penalty: float = param(20.0, "extra cost per robot already on a cluster, for robots "
                                   "left over [s]", ge=0.0)
@@ -134,6 +157,39 @@ def unknown_near(merged: np.ndarray, cells: np.ndarray, half: int) -> np.ndarray
     return np.where(cells >= 0, count, 0)
 
 
+def integral_unknown(merged: np.ndarray) -> np.ndarray:
+    """int64 (rows + 1, cols + 1) integral image of the unknown cells: entry ``[r, c]`` counts the
+    unknown cells of ``merged[:r, :c]``."""
+    rows, cols = merged.shape
+    integral = np.zeros((rows + 1, cols + 1), dtype=np.int64)
+    integral[1:, 1:] = (merged == UNKNOWN).cumsum(0).cumsum(1)
+    return integral
+
+
+def shared_unknown(merged: np.ndarray, cells: np.ndarray, other: int, half: int) -> np.ndarray:
+    """Unknown cells in both the square of half side ``half`` [cells] around each flat index of
+    ``cells`` and the one around the flat index ``other`` (0 where either is -1, or the squares
+    do not meet).
+
+    Examples:
+        >>> g = np.full((1, 6), -1, dtype=np.int8)
+        >>> g[0, 2] = 0
+        >>> shared_unknown(g, np.array([0, 1, 4, -1]), 3, 1)  # meets cols 2-4 in: -, 2, 3-4, -
+        array([0, 0, 2, 0])
+    """
+    rows, cols = merged.shape
+    integral = integral_unknown(merged)
+    r, c = np.divmod(np.maximum(cells, 0), cols)
+    ro, co = divmod(max(other, 0), cols)
+    r0 = np.clip(np.maximum(r, ro) - half, 0, rows)
+    r1 = np.clip(np.minimum(r, ro) + half + 1, 0, rows)
+    c0 = np.clip(np.maximum(c, co) - half, 0, cols)
+    c1 = np.clip(np.minimum(c, co) + half + 1, 0, cols)
+    r1, c1 = np.maximum(r1, r0), np.maximum(c1, c0)
+    count = integral[r1, c1] - integral[r0, c1] - integral[r1, c0] + integral[r0, c0]
+    return np.where((cells >= 0) & (other >= 0), count, 0)
+
+
 def assign(cost: np.ndarray, spread_penalty: float) -> dict[int, int]:
     """Robot -> cluster: least total cost one-to-one; robots left over take their cheapest cluster
     with ``spread_penalty`` added per robot already on it. ``inf`` entries are never used.
@@ -178,6 +234,11 @@ class FPlus(BlacklistedAssigner):
         sizes = np.bincount(costs.labels.ravel(), minlength=costs.cost.shape[1] + 1)[1:]
         res = obs.spec.resolution
         cost = time_costs(costs.cost, sizes, res, p)
+        if p.start_radius > 0:
+            self._end_first_legs(obs)
+            beside = (costs.cost * res <= p.start_radius) & self.starting[:, None]
+            others = (np.isfinite(costs.cost) & ~beside).any(axis=1)
+            cost[beside & others[:, None]] = np.inf
         if p.area_weight > 0:
             half = int(round(p.area_radius / res))
             cost -= p.area_weight * unknown_near(obs.merged, costs.cell, half) * res * res
@@ -187,6 +248,10 @@ class FPlus(BlacklistedAssigner):
             if k is not None and np.isfinite(cost[i, k]):
                 cost[i, k] -= p.switch_margin
         assignment = assign(cost, p.spread_penalty)
+        if p.share_weight > 0 and len(assignment) > 1:
+            cost = cost + p.share_weight * res * res * self._shared(obs, costs, assignment,
+                                                                    heading, cost)
+            assignment = assign(cost, p.spread_penalty)
         goals: dict[int, Point | None] = {}
         for i in range(self.team.n_robots):
             if not obs.is_alive(i):
@@ -205,7 +270,46 @@ class FPlus(BlacklistedAssigner):
             if assignment[i] == heading[i]:
                 continue  # still on its way to the same cluster: do not restart navigation
             goals[i] = point_of_flat(obs.spec, int(costs.cell[i, assignment[i]]))
-        return {i: g for i, g in goals.items() if g != obs.goals[i]}
+        sent = {i: g for i, g in goals.items() if g != obs.goals[i]}
+        for i, g in sent.items():
+            if self.first_goal[i] is None and g is not None:
+                self.first_goal[i] = g
+        return sent
+
+    def reset(self, team: TeamInfo, rng: np.random.Generator) -> None:
+        super().reset(team, rng)
+        self.first_goal: list[Point | None] = [None] * team.n_robots
+        self.starting = np.ones(team.n_robots, dtype=bool)
+
+    def _end_first_legs(self, obs: Observation) -> None:
+        """A robot's first leg ends when its first goal is no longer the one under way."""
+        for i, first in enumerate(self.first_goal):
+            if first is not None and (obs.goals[i] != first or obs.statuses[i] not in (
+                    GoalStatus.ACTIVE, GoalStatus.PENDING)):
+                self.starting[i] = False
+
+    def _shared(self, obs: Observation, costs: ClusterCosts, assignment: dict[int, int],
+                heading: dict[int, int | None], cost: np.ndarray) -> np.ndarray:
+        """int64 (robots, n): for each robot and cluster, the unknown cells its goal cell shares
+        (squares of half side ``share_radius``) with the goals of the teammates that come before
+        it, in the order of their costs in ``assignment`` (cheapest first: the robot that gains
+        most keeps its claim, the next avoids what it will see, and so on; no pair discounts each
+        other, which would let both leave the region)."""
+        assert self.team is not None
+        spec, p = obs.spec, self.params
+        half = int(round(p.share_radius / spec.resolution))
+        order = sorted(assignment, key=lambda j: cost[j, assignment[j]])
+        shared = np.zeros(cost.shape, dtype=np.int64)
+        for rank, i in enumerate(order):
+            for j in order[:rank]:
+                goal = obs.goals[j]
+                if assignment[j] == heading[j] and goal is not None:  # its goal under way is kept
+                    r, c = spec.cell_of(goal.x, goal.y)
+                    other = int(r) * spec.cols + int(c)
+                else:
+                    other = int(costs.cell[j, assignment[j]])
+                shared[i] += shared_unknown(obs.merged, costs.cell[i], other, half)
+        return shared
 
     def _nearest_frontier(self, obs: Observation, i: int, labels: np.ndarray) -> Point | None:
         """The frontier cell nearest to robot ``i`` in a straight line, outside its blacklist and
