@@ -225,3 +225,13 @@ def test_the_cells_beside_a_robot_are_left_to_the_others_on_its_first_leg(corrid
     # ...so it is taken on the first leg too
     assert started(1, start_radius=0.5).decide(
         observation(0.0, only_left, spec, [ROBOT])) == {0: LEFT}
+
+
+def test_fragments_count_when_no_cluster_of_min_cluster_cells_is_left(corridor):
+    # the corridor's two frontier clusters have 3 cells each: with min_cluster 4 none counts;
+    # small_clusters takes them (LEFT: 4 cells away, RIGHT: 11), without it nothing is sent
+    grid, spec = corridor
+    assert frontier_clusters(grid, 4)[1] == 0
+    obs = observation(0.0, grid, spec, [ROBOT])
+    assert started(1, min_cluster=4).decide(obs) == {0: LEFT}
+    assert started(1, min_cluster=4, small_clusters=False).decide(obs) == {}

@@ -94,6 +94,9 @@ class FPlusParams:
     blacklist_time: float = param(300.0, "an aborted goal is avoided this long [s]", ge=0.0)
     blacklist_radius: float = param(0.5, "around an aborted goal [m]", ge=0.0)
     clearance: float = param(0.2, "path cells need this clearance to mapped walls [m]", ge=0.0)
+    small_clusters: bool = param(True, "when no cluster of min_cluster cells is left, clusters of "
+                                 "any size count (the last fragments of frontier seen past a "
+                                 "door or a corner); false: the robots stop there")
     unreachable_fallback: bool = param(True, "a robot with no cluster reachable under these path "
                                        "rules goes to the frontier cell nearest to it in a straight "
                                        "line (navigation plans through unknown space and decides); "
@@ -228,9 +231,13 @@ class FPlus(BlacklistedAssigner):
         self.last_stamp = obs.map_stamp
         near = dataclasses.replace(self.team, goal_tolerance=max(p.near_radius,
                                                                  self.team.goal_tolerance))
-        costs = cluster_costs(obs, near, p.min_cluster, p.clearance, self.blacklist)
+        size = p.min_cluster
+        costs = cluster_costs(obs, near, size, p.clearance, self.blacklist)
+        if costs.cost.shape[1] == 0 and p.small_clusters and size > 1:
+            size = 1  # only fragments are left: they are all that is left to see
+            costs = cluster_costs(obs, near, size, p.clearance, self.blacklist)
         if not np.isfinite(costs.cost).any():  # only the cells beside the robots are left
-            costs = cluster_costs(obs, self.team, p.min_cluster, p.clearance, self.blacklist)
+            costs = cluster_costs(obs, self.team, size, p.clearance, self.blacklist)
         sizes = np.bincount(costs.labels.ravel(), minlength=costs.cost.shape[1] + 1)[1:]
         res = obs.spec.resolution
         cost = time_costs(costs.cost, sizes, res, p)
