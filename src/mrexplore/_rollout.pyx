@@ -1272,6 +1272,39 @@ def update_obstacles(unsigned char[:, ::1] obstacles, double origin_x, double or
             obstacles[my, mx] = LETHAL
 
 
+def footprint_corners(const double[:, ::1] footprint, double x, double y, double yaw,
+                      double origin_x, double origin_y, double resolution, int rows, int cols):
+    """The footprint's corner cells at a pose, in ``LocalCostmap.footprint_corners``' numpy
+    arithmetic (the same operations per corner; the build contracts no ``a * b + c``): int64
+    (k, 2) cells ``(mx, my)``, or None if a corner lies off the ``rows`` x ``cols`` window.
+
+    ``footprint`` (k, 2) robot-frame points [m]; ``x, y`` [m], ``yaw`` [rad] the pose; a corner
+    left of / below the origin, or whose cell reaches ``cols`` / ``rows``, is off the window.
+    """
+    cdef int k = footprint.shape[0], i
+    cdef double c = cos(yaw), s = sin(yaw), fx, fy
+    cdef vector[double] wx, wy
+    wx.resize(k)
+    wy.resize(k)
+    for i in range(k):  # 1. the corners in the world frame, all before any test (as numpy)
+        fx = footprint[i, 0]
+        fy = footprint[i, 1]
+        wx[i] = x + (fx * c - fy * s)
+        wy[i] = y + (fx * s + fy * c)
+    for i in range(k):  # 2. left of / below the origin
+        if wx[i] < origin_x or wy[i] < origin_y:
+            return None
+    out = np.empty((k, 2), dtype=np.int64)
+    cdef cnp.int64_t[:, ::1] o = out
+    for i in range(k):  # 3. cells (truncation, as astype), then past the far edges
+        o[i, 0] = <cnp.int64_t>((wx[i] - origin_x) / resolution)
+        o[i, 1] = <cnp.int64_t>((wy[i] - origin_y) / resolution)
+    for i in range(k):
+        if o[i, 0] >= cols or o[i, 1] >= rows:
+            return None
+    return out
+
+
 def polygon_cells(int rows, int cols, const cnp.int64_t[:, ::1] corners):
     """Costmap2D::convexFillCells: the outline of the polygon with ``corners`` (k, 2) cells
     ``(mx, my)`` and, per column, every cell between its lowest and highest outline cell.

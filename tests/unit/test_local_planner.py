@@ -59,6 +59,22 @@ def test_footprint_cost_matches_reference(seed):
             footprint_cost_reference(cost, g, footprint, x, y, th)
 
 
+@pytest.mark.parametrize("seed", range(4))
+def test_compiled_footprint_corners_equal_the_numpy_ones(seed):
+    rng = np.random.default_rng(seed)
+    fast, exact = LocalCostmap(CFG), LocalCostmap(CFG, exact=True)
+    for _ in range(300):  # poses inside, near and off the window's edges, any yaw
+        fast.origin_x = exact.origin_x = float(rng.uniform(-2, 2))
+        fast.origin_y = exact.origin_y = float(rng.uniform(-2, 2))
+        pose = Pose(fast.origin_x + float(rng.uniform(-0.2, 1.7)),
+                    fast.origin_y + float(rng.uniform(-0.2, 1.7)), float(rng.uniform(-7, 7)))
+        got, want = fast.footprint_corners(pose), exact.footprint_corners(pose)
+        assert (got is None) == (want is None)
+        if want is not None:
+            assert got.dtype == want.dtype and got.flags.c_contiguous
+            np.testing.assert_array_equal(got, want)
+
+
 @pytest.mark.parametrize("seed", range(6))
 def test_target_distance_matches_reference(seed):
     rng = np.random.default_rng(seed)

@@ -244,3 +244,45 @@ def test_the_global_costmap_kept_up_to_date_by_scans_equals_one_built_anew(seed)
     got, want = kept._costmap(spec), anew._costmap(spec)
     assert np.array_equal(got, want)
     assert np.any(kept.laser)  # the scans marked something
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_global_costmap_kept_across_new_maps_and_plans_equals_one_built_anew(seed):
+    # new static maps (changed in a few boxes, or not at all), scans and plans from inside a
+    # lethal zone in any order: the costmap brought up to date where the grids differ, and put
+    # back after each plan's footprint edit, must equal the costmap of a navigator building it whole
+    from mrexplore.grid import GridSpec
+
+    rng = np.random.default_rng(seed)
+    spec = GridSpec(rows=200, cols=230, resolution=0.05, origin_x=-5.0, origin_y=-4.0)
+    grid = np.where(rng.random(spec.shape) < 0.003, OCCUPIED, 0).astype(np.int8)
+    grid[rng.random(spec.shape) < 0.05] = UNKNOWN
+    kept = Navigator(spec, ROBOT, dataclasses.replace(NAV, controller="rollout"))
+    kept.update_map(grid)
+    kept._costmap(spec)
+    for _ in range(int(rng.integers(3, 8))):
+        event = rng.integers(0, 3)
+        if event == 0:  # a new map: the old one edited in up to 3 boxes (maybe none)
+            grid = grid.copy()
+            for _ in range(int(rng.integers(0, 4))):
+                r, c = int(rng.integers(0, spec.rows)), int(rng.integers(0, spec.cols))
+                h, w = int(rng.integers(1, 30)), int(rng.integers(1, 30))
+                grid[r:r + h, c:c + w] = rng.choice(np.array([0, OCCUPIED, UNKNOWN], dtype=np.int8))
+            kept.update_map(grid)
+        elif event == 1:  # a scan
+            sensor = (float(rng.uniform(-5.0, 6.0)), float(rng.uniform(-4.0, 6.0)))
+            angles = rng.uniform(-np.pi, np.pi, 100)
+            ranges = rng.uniform(0.2, 4.0, 100)
+            points = np.stack([sensor[0] + ranges * np.cos(angles),
+                               sensor[1] + ranges * np.sin(angles)], 1)
+            kept.observe(Pose(*sensor, 0.0), sensor, points, np.ones(100, dtype=bool))
+        else:  # a plan from beside a wall (its footprint window holds lethal cells)
+            r, c = map(int, np.argwhere(grid == OCCUPIED)[int(rng.integers(0, (grid == OCCUPIED).sum()))])
+            x, y = spec.point_of(r, min(c + 2, spec.cols - 1))
+            kept.send_goal(Point(float(rng.uniform(-4.0, 6.0)), float(rng.uniform(-3.0, 5.0))),
+                           Pose(float(x), float(y), 0.0), 0.0)
+            kept._plan(Pose(float(x), float(y), 0.0), [])
+        anew = Navigator(spec, ROBOT, NAV)
+        anew.update_map(grid)
+        anew.laser[...] = kept.laser
+        assert np.array_equal(kept._costmap(spec), anew._costmap(spec))

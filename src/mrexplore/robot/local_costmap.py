@@ -169,7 +169,10 @@ class LocalCostmap:
 
     def footprint_corners(self, pose: Pose) -> np.ndarray | None:
         """int64 (k, 2): the footprint's corner cells ``(mx, my)`` at ``pose``; None if a corner
-        lies off the window."""
+        lies off the window. One compiled call (the same arithmetic); ``exact``: with numpy."""
+        if not self.exact:
+            return _rollout.footprint_corners(self.footprint, pose.x, pose.y, pose.yaw, self.origin_x,
+                                              self.origin_y, self.resolution, self.rows, self.cols)
         c, s = math.cos(pose.yaw), math.sin(pose.yaw)
         fx, fy = self.footprint[:, 0], self.footprint[:, 1]
         wx = pose.x + (fx * c - fy * s)

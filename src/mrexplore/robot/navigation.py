@@ -48,7 +48,7 @@ from mrexplore.robot.local_costmap import LETHAL, LocalCostmap
 from mrexplore.robot.local_planner import TrajectoryPlanner
 from mrexplore.robot.mapping import snapped_box
 from mrexplore.robot.merge import lattice_offset, overlap, paste, union_spec
-from mrexplore.robot.planning import costmap, plan, update_costmap
+from mrexplore.robot.planning import changed_box, costmap, plan, update_costmap
 from mrexplore.robot.status import GoalStatus
 
 __all__ = ["STOP", "Command", "Navigator", "wrap"]
@@ -78,8 +78,11 @@ class Navigator:
         self.cost: np.ndarray | None = None
         self.cost_spec: GridSpec | None = None  # geometry of ``cost``
         # the box (x0, y0, x1, y1) [m] where laser scans changed the obstacle layer since ``cost``
-        # was built (None: nowhere); a new static map discards ``cost`` instead
+        # was built (None: nowhere); after a new static map (``map_changed``) the grid ``cost``
+        # was built from (``cost_grid``) is compared with the new one instead
         self.cost_dirty: tuple[float, float, float, float] | None = None
+        self.map_changed = False
+        self.cost_grid: np.ndarray | None = None
         self.plan_spec: GridSpec = spec  # geometry of ``path_cells``
         # cells whose centre lies within (radius + res / 2) of a cell centre: a wall there is lethal
         reach = int(math.ceil(robot.radius / spec.resolution + 0.5))
@@ -157,7 +160,7 @@ class Navigator:
         move_base (planner_frequency 0) does not."""
         self.map = published
         self.map_spec = self.spec if spec is None else spec
-        self.cost = None
+        self.map_changed = True  # the costmap is brought up to date where the grid changed
         if (not self.rollout and self.status == GoalStatus.ACTIVE and self.path_cells is not None
                 and self._lethal_on(self.path_cells[self.index:])):
             self.needs_plan = True
@@ -210,10 +213,13 @@ class Navigator:
 
     def _costmap(self, spec: GridSpec) -> np.ndarray:
         """The global costmap on ``spec``: static layer (own map, unknown beyond it) with the laser
-        obstacle layer, inflated. When only laser scans changed it since it was built, only the
-        cells within the inflation's reach of the changed box are computed again
+        obstacle layer, inflated. On the grid it was last built on, only the cells within the
+        inflation's reach of what changed since are computed again: the box that laser scans
+        changed, or after a new static map the box where the two grids differ
         (:func:`mrexplore.robot.planning.update_costmap`: the same values)."""
-        if self.cost is not None and self.cost_spec == spec and self.cost_dirty is None:
+        kept = self.cost is not None and self.cost_spec == spec
+        if kept and self.cost_dirty is None and not self.map_changed:
+            assert self.cost is not None
             return self.cost
         assert self.map is not None
         grid = self.map if spec == self.map_spec else paste(self.map, self.map_spec, spec, UNKNOWN)
@@ -223,17 +229,31 @@ class Navigator:
             if marked.any():
                 grid = grid.copy() if grid is self.map else grid
                 grid[shared[0]][marked] = OCCUPIED
-        if self.cost is not None and self.cost_spec == spec and self.cost_dirty is not None:
-            x0, y0, x1, y1 = self.cost_dirty
-            r0, c0 = spec.cell_of(x0, y0)
-            r1, c1 = spec.cell_of(x1, y1)
-            self.cost = update_costmap(self.cost, grid, spec.resolution, self.robot.radius,
-                                       self.nav, (r0, r1), (c0, c1))
+        if kept:
+            assert self.cost is not None
+            box = self._changed_box(spec, grid)
+            if box is not None:  # (nobody else holds ``cost``: _plan edits copies)
+                self.cost = update_costmap(self.cost, grid, spec.resolution, self.robot.radius,
+                                           self.nav, *box, in_place=True)
         else:
             self.cost = costmap(grid, spec.resolution, self.robot.radius, self.nav)
             self.cost_spec = spec
+        self.cost_grid = grid.copy() if grid is self.map else grid  # the map may be edited later
         self.cost_dirty = None
+        self.map_changed = False
         return self.cost
+
+    def _changed_box(self, spec: GridSpec, grid: np.ndarray
+                     ) -> tuple[tuple[int, int], tuple[int, int]] | None:
+        """The cells (rows, cols) of ``grid`` on ``spec`` that may differ from ``cost_grid``."""
+        if self.map_changed:
+            assert self.cost_grid is not None
+            return changed_box(self.cost_grid, grid)
+        assert self.cost_dirty is not None
+        x0, y0, x1, y1 = self.cost_dirty
+        r0, c0 = spec.cell_of(x0, y0)
+        r1, c1 = spec.cell_of(x1, y1)
+        return (r0, r1), (c0, c1)
 
     def _plan(self, pose: Pose, teammates: list[tuple[float, float]]) -> bool:
         assert self.goal is not None
@@ -244,13 +264,21 @@ class Navigator:
         reach = int(math.ceil((self.robot.radius + spec.resolution) / spec.resolution))
         window = cost[max(start[0] - reach, 0):start[0] + reach + 1,
                       max(start[1] - reach, 0):start[1] + reach + 1]
-        if teammates or not np.all(np.isfinite(window)):
+        kept = None  # the kept costmap's footprint window, while this plan edits it in place
+        if teammates:
             cost = cost.copy()
             self._free_footprint(cost, start, reach)
             for x, y in teammates:
                 self._mark_disc(cost, spec, x, y, 2.0 * self.robot.radius)
+        elif not np.all(np.isfinite(window)):
+            kept = window.copy()
+            self._free_footprint(cost, start, reach)
         self.plans += 1
-        cells = plan(cost, start, goal)
+        try:
+            cells = plan(cost, start, goal)
+        finally:
+            if kept is not None:
+                window[...] = kept
         if cells is None:
             return False
         xs, ys = spec.point_of(cells[:, 0], cells[:, 1])

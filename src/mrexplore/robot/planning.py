@@ -75,12 +75,25 @@ def costmap(grid: np.ndarray, resolution: float, radius: float, nav: NavConfig) 
     return _kernels.navfn_costmap(np.ascontiguousarray(grid, dtype=np.int8), known, unknown, reach)
 
 
+def changed_box(old: np.ndarray, new: np.ndarray) -> tuple[tuple[int, int], tuple[int, int]] | None:
+    """The least box ``(rows, cols)`` (inclusive cell ranges) holding every cell where the grids
+    ``old`` and ``new`` (same shape) differ; None where they are equal."""
+    differ = old != new
+    rows = np.flatnonzero(differ.any(axis=1))
+    if rows.size == 0:
+        return None
+    cols = np.flatnonzero(differ[rows[0]:rows[-1] + 1].any(axis=0))
+    return (int(rows[0]), int(rows[-1])), (int(cols[0]), int(cols[-1]))
+
+
 def update_costmap(cost: np.ndarray, grid: np.ndarray, resolution: float, radius: float,
-                   nav: NavConfig, rows: tuple[int, int], cols: tuple[int, int]) -> np.ndarray:
+                   nav: NavConfig, rows: tuple[int, int], cols: tuple[int, int],
+                   in_place: bool = False) -> np.ndarray:
     """:func:`costmap` of ``grid`` when only cells within ``rows`` x ``cols`` (inclusive cell
     ranges, may reach past the grid) differ from the grid ``cost`` was made from: a new array
-    with the cells within the tables' ``reach`` of that box computed again, from the grid within
-    ``2 reach`` of it, and ``cost``'s values elsewhere.
+    (``in_place``: ``cost`` itself, unless the box is done whole) with the cells within the
+    tables' ``reach`` of that box computed again, from the grid within ``2 reach`` of it, and
+    ``cost``'s values elsewhere.
 
     A cell's cost depends only on its own state and on the occupied cells within ``reach`` of
     it (farther distances all read the tables' last entry), and :func:`costmap` sees nothing
@@ -98,7 +111,7 @@ def update_costmap(cost: np.ndarray, grid: np.ndarray, resolution: float, radius
     if 2 * (i1 - i0 + 1) * (j1 - j0 + 1) > grid.size:
         return costmap(grid, resolution, radius, nav)
     part = costmap(grid[i0:i1 + 1, j0:j1 + 1], resolution, radius, nav)
-    out = cost.copy()
+    out = cost if in_place else cost.copy()
     out[r0:r1 + 1, c0:c1 + 1] = part[r0 - i0:r1 - i0 + 1, c0 - j0:c1 - j0 + 1]
     return out
 
