@@ -916,6 +916,29 @@ def target_distances(const unsigned char[:, ::1] cost, corners, const cnp.int64_
         _write_distances(&work[0], w, ny, nx, &path_out[0, 0])
 
 
+def plan_window(const double[:, ::1] plan, double x, double y, double threshold):
+    """transformGlobalPlan's window of ``plan`` (n, 2) [m] around ``(x, y)``: ``(i, j)`` with
+    ``plan[i]`` the first point within ``threshold`` [m] (squared distances, as
+    ``local_planner``'s numpy: ``dx * dx + dy * dy <= threshold * threshold``) and ``plan[j - 1]``
+    the first point after it beyond (``j = n``: none); ``(-1, -1)`` when no point is within."""
+    cdef Py_ssize_t n = plan.shape[0], i = 0, j
+    cdef double t2 = threshold * threshold, dx, dy
+    while i < n:
+        dx = x - plan[i, 0]
+        dy = y - plan[i, 1]
+        if dx * dx + dy * dy <= t2:
+            break
+        i += 1
+    if i == n:
+        return -1, -1
+    for j in range(i, n):
+        dx = x - plan[j, 0]
+        dy = y - plan[j, 1]
+        if dx * dx + dy * dy > t2:
+            return i, j + 1
+    return i, n
+
+
 def plan_seeds(const double[:, ::1] points, double resolution, double origin_x, double origin_y,
                int rows, int cols):
     """The map-grid seeds of a plan window: MapGrid::adjustPlanResolution's points (``points``

@@ -75,6 +75,18 @@ def test_compiled_footprint_corners_equal_the_numpy_ones(seed):
             np.testing.assert_array_equal(got, want)
 
 
+@pytest.mark.parametrize("seed", range(4))
+def test_compiled_plan_window_equals_the_numpy_one(seed):
+    rng = np.random.default_rng(seed)
+    for _ in range(300):  # random walks that leave and re-enter the window, or never reach it
+        n = int(rng.integers(0, 60))
+        plan = np.cumsum(rng.normal(0.0, 0.2, (n, 2)), axis=0) + rng.uniform(-1.5, 1.5, 2)
+        pose = Pose(float(rng.uniform(-0.5, 0.5)), float(rng.uniform(-0.5, 0.5)), 0.0)
+        thr = float(rng.choice([0.75, 0.3, 1e-9]))
+        assert _rollout.plan_window(np.ascontiguousarray(plan), pose.x, pose.y, thr) == \
+            TrajectoryPlanner._window_exact(plan.reshape(-1, 2), pose, thr)
+
+
 @pytest.mark.parametrize("seed", range(6))
 def test_target_distance_matches_reference(seed):
     rng = np.random.default_rng(seed)
@@ -275,6 +287,42 @@ def test_fast_inflation_equals_the_exact_transform(seed):
                          costmap.outline_bound)
         _rollout.inflate_exact(obstacles, costmap._table, exact)
         np.testing.assert_array_equal(fast, exact)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_a_refresh_that_keeps_an_unchanged_layer_equals_inflating_anew(seed):
+    # scans from poses that stay, turn in place or move, and layers edited in place: after each
+    # refresh the kept cost and outline bound equal those inflated from the layer as it is
+    rng = np.random.default_rng(seed)
+    fast, exact = LocalCostmap(CFG), LocalCostmap(CFG, exact=True)
+    pose = Pose(0.0, 0.0, 0.0)
+    angles = rng.uniform(-math.pi, math.pi, 40)
+    ranges = rng.uniform(0.2, 0.7, 40)
+    skipped = 0
+    for _ in range(30):
+        move = rng.integers(0, 4)
+        if move == 1:  # a turn in place
+            pose = Pose(pose.x, pose.y, float(rng.uniform(-3, 3)))
+        elif move == 2:  # a move of up to a few cells
+            pose = Pose(pose.x + float(rng.uniform(-0.03, 0.03)), pose.y, pose.yaw)
+        points = np.stack([pose.x + ranges * np.cos(angles), pose.y + ranges * np.sin(angles)], axis=1)
+        if move == 3:  # the layer edited in place, then refreshed
+            r, c = rng.integers(0, fast.rows, 2)
+            fast.obstacles[r, c] = exact.obstacles[r, c] = LETHAL - fast.obstacles[r, c]
+            before = fast._inflated
+            fast.refresh()
+            exact.refresh()
+        else:
+            before = fast._inflated
+            fast.update(pose, (pose.x, pose.y), points)
+            exact.update(pose, (pose.x, pose.y), points)
+        skipped += before is not None and fast._inflated is before  # kept, not inflated
+        np.testing.assert_array_equal(fast.obstacles, exact.obstacles)
+        np.testing.assert_array_equal(fast.cost, exact.cost)
+        cost, bound = np.empty_like(fast.cost), np.empty_like(fast.cost)
+        _rollout.inflate(fast.obstacles, fast._table, cost, fast._bound_table, fast._margin, bound)
+        np.testing.assert_array_equal(fast.outline_bound, bound)
+    assert 0 < skipped < 30
 
 
 def lidar(pose: Pose, discs: np.ndarray, half_width: float, beams: int = 181) -> np.ndarray:

@@ -84,7 +84,8 @@ class LocalCostmap:
     Attributes:
         obstacles: uint8 (rows, cols), the obstacle layer (0 free, 254 lethal); it rolls with the
             window and keeps what it saw, like costmap_2d's ObstacleLayer.
-        cost: uint8 (rows, cols), the master grid after inflation.
+        cost: uint8 (rows, cols), the master grid after inflation (read-only: :meth:`refresh`
+            keeps it while the obstacle layer is unchanged).
         outline_bound: uint8 (rows, cols), an upper bound of the footprint outline's cost with
             the robot's centre in each cell, at any yaw (:func:`outline_bounds`; 255 near the
             edge): lets the rollout skip footprint walks that cannot matter.
@@ -112,6 +113,8 @@ class LocalCostmap:
         # lies within R / res of the centre's point, which is less than one cell past its cell)
         self._margin = int(math.ceil(float(np.hypot(*self.footprint.T).max()) / self.resolution)) + 1
         self.outline_bound = np.full((self.rows, self.cols), 255, dtype=np.uint8)
+        # the obstacle layer that ``cost`` and ``outline_bound`` were made from (fast path)
+        self._inflated: np.ndarray | None = None
 
     @property
     def spec(self) -> GridSpec:
@@ -160,12 +163,19 @@ class LocalCostmap:
         self.refresh()
 
     def refresh(self) -> None:
-        """The inflation layer (``cost``) and ``outline_bound`` from the obstacle layer as it is."""
+        """The inflation layer (``cost``) and ``outline_bound`` from the obstacle layer as it is.
+
+        Both depend on the obstacle layer's values alone (not on the origin), so the fast path
+        keeps them when the layer equals the one they were made from (a robot that stands or
+        turns in place often sees the same cells; the window then rolls by no cell)."""
         if self.exact:
             _rollout.inflate_exact(self.obstacles, self._table, self.cost)
-        else:
-            _rollout.inflate(self.obstacles, self._table, self.cost, self._bound_table, self._margin,
-                             self.outline_bound)
+            return
+        if self._inflated is not None and np.array_equal(self._inflated, self.obstacles):
+            return
+        _rollout.inflate(self.obstacles, self._table, self.cost, self._bound_table, self._margin,
+                         self.outline_bound)
+        self._inflated = self.obstacles.copy()
 
     def footprint_corners(self, pose: Pose) -> np.ndarray | None:
         """int64 (k, 2): the footprint's corner cells ``(mx, my)`` at ``pose``; None if a corner

@@ -152,13 +152,12 @@ class TrajectoryPlanner:
         if len(plan) == 0:
             return None, np.zeros(0)
         thr = max(costmap.cols * costmap.resolution / 2.0, costmap.rows * costmap.resolution / 2.0)
-        d2 = (pose.x - plan[:, 0]) ** 2 + (pose.y - plan[:, 1]) ** 2
-        near = np.nonzero(d2 <= thr * thr)[0]
-        if near.size == 0:
+        if self.exact:
+            i, j = self._window_exact(plan, pose, thr)
+        else:  # the same bounds, in one compiled pass that stops at the window's end
+            i, j = _rollout.plan_window(plan, pose.x, pose.y, thr)
+        if i < 0:
             return plan[:0], np.zeros(0)
-        i = int(near[0])
-        beyond = np.nonzero(d2[i:] > thr * thr)[0]
-        j = i + int(beyond[0]) + 1 if beyond.size else len(plan)
         window = plan[i:j]
         if self.config.prune_plan:
             # prunePlan walks the window and the *whole* plan from their starts together
@@ -174,6 +173,17 @@ class TrajectoryPlanner:
         if j == len(plan) and len(window):
             yaws[-1] = self._goal_yaw
         return window, yaws
+
+    @staticmethod
+    def _window_exact(plan: np.ndarray, pose: Pose, thr: float) -> tuple[int, int]:
+        """The window's bounds ``(i, j)`` (``(-1, -1)``: no point within ``thr``), with numpy."""
+        d2 = (pose.x - plan[:, 0]) ** 2 + (pose.y - plan[:, 1]) ** 2
+        near = np.nonzero(d2 <= thr * thr)[0]
+        if near.size == 0:
+            return -1, -1
+        i = int(near[0])
+        beyond = np.nonzero(d2[i:] > thr * thr)[0]
+        return i, (i + int(beyond[0]) + 1 if beyond.size else len(plan))
 
     def _scoring(self, costmap: LocalCostmap) -> tuple[float, ...]:
         cfg = self.config

@@ -174,7 +174,7 @@ class Navigator:
             pose: the robot's pose; ``sensor``: the laser's origin (x, y) [m].
             points: float64 (n, 2) beam end points [m]; ``valid``: bool (n,), False for no return.
         """
-        pts = np.ascontiguousarray(points[valid], dtype=np.float64)
+        pts = np.ascontiguousarray(np.compress(valid, points, axis=0), dtype=np.float64)  # = points[valid]
         if self.rollout:
             self.local_costmap.update(pose, sensor, pts)
         s, cfg = self.spec, self.local
