@@ -1089,19 +1089,19 @@ def inflate(const unsigned char[:, ::1] obstacles, const unsigned char[::1] cost
     cdef double s
     cdef vector[int] horiz, site, fsite
     cdef vector[double] z
-    cdef vector[int] d2
-    cdef unsigned char o, inf_cost
     cdef const unsigned char* obs = &obstacles[0, 0]
     cdef unsigned char* dst = &out[0, 0]
     cdef unsigned char* bnd = NULL
+    cdef const unsigned char* cost_tab = &cost_by_d2[0]
+    cdef const unsigned char* bound_tab = NULL
     if bound is not None:
         bnd = &bound[0, 0]
         btop = bound_by_d2.shape[0]
+        bound_tab = &bound_by_d2[0]
     limit = top if top > btop else btop  # d2 >= limit reads 0 from both tables
     far = nx + ny + 1  # "no lethal cell in this row": far * far > any grid distance
     with nogil:
         horiz.resize(nx * ny)
-        d2.resize(nx * ny)
         site.resize(ny)
         fsite.resize(ny)
         z.resize(ny + 1)
@@ -1127,7 +1127,8 @@ def inflate(const unsigned char[:, ::1] obstacles, const unsigned char[::1] cost
                     n_sites += 1
             if n_sites == 0:
                 for r in range(ny):
-                    d2[r * nx + c] = limit
+                    _inflated_cell(obs, cost_tab, top, bound_tab, btop, dst, bnd, margin, ny, nx,
+                                   r, c, limit)
                 continue
             k = 0
             z[0] = -INFINITY
@@ -1146,22 +1147,27 @@ def inflate(const unsigned char[:, ::1] obstacles, const unsigned char[::1] cost
                 z[k] = s
                 z[k + 1] = INFINITY
             k = 0
-            for r in range(ny):
+            for r in range(ny):  # 3. each cell's cost (and bound) from its squared distance
                 while z[k + 1] < r:
                     k += 1
-                d2[r * nx + c] = (r - site[k]) * (r - site[k]) + fsite[k]
-        for k in range(nx * ny):  # 3. costs (and bounds) by squared distance
-            dist = d2[k]
-            inf_cost = cost_by_d2[dist] if dist < top else 0
-            o = obs[k]
-            dst[k] = o if o > inf_cost else inf_cost
-            if bnd != NULL:
-                bnd[k] = bound_by_d2[dist] if dist < btop else 0
-        if bnd != NULL:
-            for r in range(ny):
-                for c in range(nx):
-                    if r < margin or c < margin or r >= ny - margin or c >= nx - margin:
-                        bnd[r * nx + c] = 255
+                _inflated_cell(obs, cost_tab, top, bound_tab, btop, dst, bnd, margin, ny, nx,
+                               r, c, (r - site[k]) * (r - site[k]) + fsite[k])
+
+
+cdef inline void _inflated_cell(const unsigned char* obs, const unsigned char* cost_by_d2, int top,
+                                const unsigned char* bound_by_d2, int btop, unsigned char* dst,
+                                unsigned char* bnd, int margin, int ny, int nx, int r, int c,
+                                int dist) noexcept nogil:
+    """inflate's cell ``(r, c)`` at squared distance ``dist``: max(obstacle, inflation cost), and
+    its bound (255 within ``margin`` of the edge)."""
+    cdef int n = r * nx + c
+    cdef unsigned char inf_cost = cost_by_d2[dist] if dist < top else 0, o = obs[n]
+    dst[n] = o if o > inf_cost else inf_cost
+    if bnd != NULL:
+        if r < margin or c < margin or r >= ny - margin or c >= nx - margin:
+            bnd[n] = 255
+        else:
+            bnd[n] = bound_by_d2[dist] if dist < btop else 0
 
 
 def inflate_exact(const unsigned char[:, ::1] obstacles, const unsigned char[::1] cost_by_d2,
