@@ -12,6 +12,7 @@ from reference import costmap_reference, dijkstra_reference
 from mrexplore.config import NavConfig
 from mrexplore.grid import FREE, OCCUPIED, UNKNOWN
 from mrexplore.robot.planning import (
+    changed_box,
     clearance,
     costmap,
     dijkstra,
@@ -350,6 +351,18 @@ def test_costmap_updated_in_a_box_equals_the_whole_costmap(seed):
     want = costmap(after, 0.05, 0.18, nav)
     assert got.shape == want.shape and np.array_equal(got, want)
     assert np.array_equal(old, costmap(before, 0.05, 0.18, nav))  # the old costmap is left alone
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_changed_box_is_the_least_box_of_the_differing_cells(seed):
+    rng = np.random.default_rng(seed)
+    old = rng.choice(np.array([FREE, OCCUPIED, UNKNOWN], dtype=np.int8), size=(40, 50))
+    new = old.copy()
+    for _ in range(int(rng.integers(0, 4))):  # no change, or a few cells changed
+        new[int(rng.integers(0, 40)), int(rng.integers(0, 50))] += 1
+    rows, cols = np.nonzero(old != new)
+    want = None if rows.size == 0 else ((rows.min(), rows.max()), (cols.min(), cols.max()))
+    assert changed_box(old, new) == want
 
 
 def test_compiled_plan_equals_dijkstra_and_extract_path_over_many_searches():
