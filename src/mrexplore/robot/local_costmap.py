@@ -113,8 +113,8 @@ class LocalCostmap:
         # lies within R / res of the centre's point, which is less than one cell past its cell)
         self._margin = int(math.ceil(float(np.hypot(*self.footprint.T).max()) / self.resolution)) + 1
         self.outline_bound = np.full((self.rows, self.cols), 255, dtype=np.uint8)
-        # the obstacle layer that ``cost`` and ``outline_bound`` were made from (fast path)
-        self._inflated: np.ndarray | None = None
+        # the obstacle layer that ``cost`` and ``outline_bound`` were made from (fast path), as bytes
+        self._inflated: bytes | None = None
 
     @property
     def spec(self) -> GridSpec:
@@ -171,11 +171,12 @@ class LocalCostmap:
         if self.exact:
             _rollout.inflate_exact(self.obstacles, self._table, self.cost)
             return
-        if self._inflated is not None and np.array_equal(self._inflated, self.obstacles):
+        layer = self.obstacles.tobytes()  # (a bytes comparison is a memcmp: cheaper than numpy's)
+        if layer == self._inflated:
             return
         _rollout.inflate(self.obstacles, self._table, self.cost, self._bound_table, self._margin,
                          self.outline_bound)
-        self._inflated = self.obstacles.copy()
+        self._inflated = layer
 
     def footprint_corners(self, pose: Pose) -> np.ndarray | None:
         """int64 (k, 2): the footprint's corner cells ``(mx, my)`` at ``pose``; None if a corner
