@@ -916,6 +916,29 @@ def target_distances(const unsigned char[:, ::1] cost, corners, const cnp.int64_
         _write_distances(&work[0], w, ny, nx, &path_out[0, 0])
 
 
+def plan_window(const double[:, ::1] plan, double x, double y, double threshold):
+    """transformGlobalPlan's window of ``plan`` (n, 2) [m] around ``(x, y)``: ``(i, j)`` with
+    ``plan[i]`` the first point within ``threshold`` [m] (squared distances, as
+    ``local_planner``'s numpy: ``dx * dx + dy * dy <= threshold * threshold``) and ``plan[j - 1]``
+    the first point after it beyond (``j = n``: none); ``(-1, -1)`` when no point is within."""
+    cdef Py_ssize_t n = plan.shape[0], i = 0, j
+    cdef double t2 = threshold * threshold, dx, dy
+    while i < n:
+        dx = x - plan[i, 0]
+        dy = y - plan[i, 1]
+        if dx * dx + dy * dy <= t2:
+            break
+        i += 1
+    if i == n:
+        return -1, -1
+    for j in range(i, n):
+        dx = x - plan[j, 0]
+        dy = y - plan[j, 1]
+        if dx * dx + dy * dy > t2:
+            return i, j + 1
+    return i, n
+
+
 def plan_seeds(const double[:, ::1] points, double resolution, double origin_x, double origin_y,
                int rows, int cols):
     """The map-grid seeds of a plan window: MapGrid::adjustPlanResolution's points (``points``
@@ -1066,19 +1089,19 @@ def inflate(const unsigned char[:, ::1] obstacles, const unsigned char[::1] cost
     cdef double s
     cdef vector[int] horiz, site, fsite
     cdef vector[double] z
-    cdef vector[int] d2
-    cdef unsigned char o, inf_cost
     cdef const unsigned char* obs = &obstacles[0, 0]
     cdef unsigned char* dst = &out[0, 0]
     cdef unsigned char* bnd = NULL
+    cdef const unsigned char* cost_tab = &cost_by_d2[0]
+    cdef const unsigned char* bound_tab = NULL
     if bound is not None:
         bnd = &bound[0, 0]
         btop = bound_by_d2.shape[0]
+        bound_tab = &bound_by_d2[0]
     limit = top if top > btop else btop  # d2 >= limit reads 0 from both tables
     far = nx + ny + 1  # "no lethal cell in this row": far * far > any grid distance
     with nogil:
         horiz.resize(nx * ny)
-        d2.resize(nx * ny)
         site.resize(ny)
         fsite.resize(ny)
         z.resize(ny + 1)
@@ -1104,7 +1127,8 @@ def inflate(const unsigned char[:, ::1] obstacles, const unsigned char[::1] cost
                     n_sites += 1
             if n_sites == 0:
                 for r in range(ny):
-                    d2[r * nx + c] = limit
+                    _inflated_cell(obs, cost_tab, top, bound_tab, btop, dst, bnd, margin, ny, nx,
+                                   r, c, limit)
                 continue
             k = 0
             z[0] = -INFINITY
@@ -1123,22 +1147,27 @@ def inflate(const unsigned char[:, ::1] obstacles, const unsigned char[::1] cost
                 z[k] = s
                 z[k + 1] = INFINITY
             k = 0
-            for r in range(ny):
+            for r in range(ny):  # 3. each cell's cost (and bound) from its squared distance
                 while z[k + 1] < r:
                     k += 1
-                d2[r * nx + c] = (r - site[k]) * (r - site[k]) + fsite[k]
-        for k in range(nx * ny):  # 3. costs (and bounds) by squared distance
-            dist = d2[k]
-            inf_cost = cost_by_d2[dist] if dist < top else 0
-            o = obs[k]
-            dst[k] = o if o > inf_cost else inf_cost
-            if bnd != NULL:
-                bnd[k] = bound_by_d2[dist] if dist < btop else 0
-        if bnd != NULL:
-            for r in range(ny):
-                for c in range(nx):
-                    if r < margin or c < margin or r >= ny - margin or c >= nx - margin:
-                        bnd[r * nx + c] = 255
+                _inflated_cell(obs, cost_tab, top, bound_tab, btop, dst, bnd, margin, ny, nx,
+                               r, c, (r - site[k]) * (r - site[k]) + fsite[k])
+
+
+cdef inline void _inflated_cell(const unsigned char* obs, const unsigned char* cost_by_d2, int top,
+                                const unsigned char* bound_by_d2, int btop, unsigned char* dst,
+                                unsigned char* bnd, int margin, int ny, int nx, int r, int c,
+                                int dist) noexcept nogil:
+    """inflate's cell ``(r, c)`` at squared distance ``dist``: max(obstacle, inflation cost), and
+    its bound (255 within ``margin`` of the edge)."""
+    cdef int n = r * nx + c
+    cdef unsigned char inf_cost = cost_by_d2[dist] if dist < top else 0, o = obs[n]
+    dst[n] = o if o > inf_cost else inf_cost
+    if bnd != NULL:
+        if r < margin or c < margin or r >= ny - margin or c >= nx - margin:
+            bnd[n] = 255
+        else:
+            bnd[n] = bound_by_d2[dist] if dist < btop else 0
 
 
 def inflate_exact(const unsigned char[:, ::1] obstacles, const unsigned char[::1] cost_by_d2,
@@ -1270,6 +1299,39 @@ def update_obstacles(unsigned char[:, ::1] obstacles, double origin_x, double or
             if not world_to_map(&g, wx, wy, &mx, &my):
                 continue
             obstacles[my, mx] = LETHAL
+
+
+def footprint_corners(const double[:, ::1] footprint, double x, double y, double yaw,
+                      double origin_x, double origin_y, double resolution, int rows, int cols):
+    """The footprint's corner cells at a pose, in ``LocalCostmap.footprint_corners``' numpy
+    arithmetic (the same operations per corner; the build contracts no ``a * b + c``): int64
+    (k, 2) cells ``(mx, my)``, or None if a corner lies off the ``rows`` x ``cols`` window.
+
+    ``footprint`` (k, 2) robot-frame points [m]; ``x, y`` [m], ``yaw`` [rad] the pose; a corner
+    left of / below the origin, or whose cell reaches ``cols`` / ``rows``, is off the window.
+    """
+    cdef int k = footprint.shape[0], i
+    cdef double c = cos(yaw), s = sin(yaw), fx, fy
+    cdef vector[double] wx, wy
+    wx.resize(k)
+    wy.resize(k)
+    for i in range(k):  # 1. the corners in the world frame, all before any test (as numpy)
+        fx = footprint[i, 0]
+        fy = footprint[i, 1]
+        wx[i] = x + (fx * c - fy * s)
+        wy[i] = y + (fx * s + fy * c)
+    for i in range(k):  # 2. left of / below the origin
+        if wx[i] < origin_x or wy[i] < origin_y:
+            return None
+    out = np.empty((k, 2), dtype=np.int64)
+    cdef cnp.int64_t[:, ::1] o = out
+    for i in range(k):  # 3. cells (truncation, as astype), then past the far edges
+        o[i, 0] = <cnp.int64_t>((wx[i] - origin_x) / resolution)
+        o[i, 1] = <cnp.int64_t>((wy[i] - origin_y) / resolution)
+    for i in range(k):
+        if o[i, 0] >= cols or o[i, 1] >= rows:
+            return None
+    return out
 
 
 def polygon_cells(int rows, int cols, const cnp.int64_t[:, ::1] corners):

@@ -84,7 +84,8 @@ class LocalCostmap:
     Attributes:
         obstacles: uint8 (rows, cols), the obstacle layer (0 free, 254 lethal); it rolls with the
             window and keeps what it saw, like costmap_2d's ObstacleLayer.
-        cost: uint8 (rows, cols), the master grid after inflation.
+        cost: uint8 (rows, cols), the master grid after inflation (read-only: :meth:`refresh`
+            keeps it while the obstacle layer is unchanged).
         outline_bound: uint8 (rows, cols), an upper bound of the footprint outline's cost with
             the robot's centre in each cell, at any yaw (:func:`outline_bounds`; 255 near the
             edge): lets the rollout skip footprint walks that cannot matter.
@@ -112,6 +113,8 @@ class LocalCostmap:
         # lies within R / res of the centre's point, which is less than one cell past its cell)
         self._margin = int(math.ceil(float(np.hypot(*self.footprint.T).max()) / self.resolution)) + 1
         self.outline_bound = np.full((self.rows, self.cols), 255, dtype=np.uint8)
+        # the obstacle layer that ``cost`` and ``outline_bound`` were made from (fast path), as bytes
+        self._inflated: bytes | None = None
 
     @property
     def spec(self) -> GridSpec:
@@ -160,16 +163,27 @@ class LocalCostmap:
         self.refresh()
 
     def refresh(self) -> None:
-        """The inflation layer (``cost``) and ``outline_bound`` from the obstacle layer as it is."""
+        """The inflation layer (``cost``) and ``outline_bound`` from the obstacle layer as it is.
+
+        Both depend on the obstacle layer's values alone (not on the origin), so the fast path
+        keeps them when the layer equals the one they were made from (a robot that stands or
+        turns in place often sees the same cells; the window then rolls by no cell)."""
         if self.exact:
             _rollout.inflate_exact(self.obstacles, self._table, self.cost)
-        else:
-            _rollout.inflate(self.obstacles, self._table, self.cost, self._bound_table, self._margin,
-                             self.outline_bound)
+            return
+        layer = self.obstacles.tobytes()  # (a bytes comparison is a memcmp: cheaper than numpy's)
+        if layer == self._inflated:
+            return
+        _rollout.inflate(self.obstacles, self._table, self.cost, self._bound_table, self._margin,
+                         self.outline_bound)
+        self._inflated = layer
 
     def footprint_corners(self, pose: Pose) -> np.ndarray | None:
         """int64 (k, 2): the footprint's corner cells ``(mx, my)`` at ``pose``; None if a corner
-        lies off the window."""
+        lies off the window. One compiled call (the same arithmetic); ``exact``: with numpy."""
+        if not self.exact:
+            return _rollout.footprint_corners(self.footprint, pose.x, pose.y, pose.yaw, self.origin_x,
+                                              self.origin_y, self.resolution, self.rows, self.cols)
         c, s = math.cos(pose.yaw), math.sin(pose.yaw)
         fx, fy = self.footprint[:, 0], self.footprint[:, 1]
         wx = pose.x + (fx * c - fy * s)
