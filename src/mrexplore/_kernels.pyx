@@ -542,54 +542,6 @@ def threshold_into(const float[:, :] logodds, signed char[:, :] out):
                 out[r, c] = -1 if v != v else (100 if v > 0.0 else 0)
 
 
-def sobel_unknown(const signed char[:, ::1] grid):
-    """CFE's detector passes over an occupancy grid in one go: Sobel gradients of ``|value|``
-    with a ring of unknown (``|-1| = 1``) around the grid, and how many of each cell's 8
-    neighbours are unknown (cells off the grid count as unknown).
-
-    Returns:
-        ``(gx, gy, unknown_count)``: int32 (rows, cols) each; gx = east minus west column, gy =
-        north minus south row (:func:`mrexplore.strategies.cfe.detect.sobel`'s arithmetic).
-    """
-    cdef Py_ssize_t rows = grid.shape[0], cols = grid.shape[1], r, c, w = cols + 2
-    gx_arr = np.empty((rows, cols), dtype=np.int32)
-    gy_arr = np.empty((rows, cols), dtype=np.int32)
-    count_arr = np.empty((rows, cols), dtype=np.int32)
-    cdef int[:, ::1] gx = gx_arr
-    cdef int[:, ::1] gy = gy_arr
-    cdef int[:, ::1] count = count_arr
-    cdef vector[int] p  # |value| on a padded copy, ring = 1
-    cdef vector[unsigned char] u  # unknown on a padded copy, ring = unknown
-    cdef int v
-    cdef const int* s
-    cdef const int* m
-    cdef const int* n
-    cdef const unsigned char* us
-    cdef const unsigned char* um
-    cdef const unsigned char* un
-    with nogil:
-        p.assign(w * (rows + 2), 1)
-        u.assign(w * (rows + 2), 1)
-        for r in range(rows):
-            for c in range(cols):
-                v = grid[r, c]
-                p[(r + 1) * w + c + 1] = v if v >= 0 else -v
-                u[(r + 1) * w + c + 1] = v == -1
-        for r in range(rows):
-            s = &p[r * w + 1]  # south row, column c at s[c]
-            m = &p[(r + 1) * w + 1]
-            n = &p[(r + 2) * w + 1]
-            us = &u[r * w + 1]
-            um = &u[(r + 1) * w + 1]
-            un = &u[(r + 2) * w + 1]
-            for c in range(cols):
-                gx[r, c] = (s[c + 1] + 2 * m[c + 1] + n[c + 1]) - (s[c - 1] + 2 * m[c - 1] + n[c - 1])
-                gy[r, c] = (n[c - 1] + 2 * n[c] + n[c + 1]) - (s[c - 1] + 2 * s[c] + s[c + 1])
-                count[r, c] = (us[c - 1] + us[c] + us[c + 1] + um[c - 1] + um[c + 1]
-                               + un[c - 1] + un[c] + un[c + 1])
-    return gx_arr, gy_arr, count_arr
-
-
 def cluster_cells(const unsigned char[:, ::1] frontier, int rad):
     """:func:`mrexplore.strategies.cfe.detect.cluster_frontier_cells`, compiled: the same seeds
     (column-major), windows, visiting and stack order (the top popped after each expansion).
