@@ -766,7 +766,8 @@ cdef inline int _abs_at(const signed char[:, ::1] grid, Py_ssize_t r, Py_ssize_t
 
 cdef inline double _magnitude_at(const signed char[:, ::1] grid, Py_ssize_t r,
                                  Py_ssize_t c) noexcept nogil:
-    """``|gx| + |gy|`` of :func:`sobel_unknown` at one cell inside the grid."""
+    """``|gx| + |gy|`` (the detector's Sobel, as :func:`cfe_detect_maps`) at one cell inside the
+    grid."""
     cdef int gx = (_abs_at(grid, r - 1, c + 1) + 2 * _abs_at(grid, r, c + 1) + _abs_at(grid, r + 1, c + 1)) - (
         _abs_at(grid, r - 1, c - 1) + 2 * _abs_at(grid, r, c - 1) + _abs_at(grid, r + 1, c - 1))
     cdef int gy = (_abs_at(grid, r + 1, c - 1) + 2 * _abs_at(grid, r + 1, c) + _abs_at(grid, r + 1, c + 1)) - (
@@ -801,7 +802,7 @@ def cfe_check(const signed char[:, ::1] grid, const cnp.int64_t[:, ::1] cells,
               int unknown_thres):
     """CFE's filter check of centroids against one robot map (``cfe.filter.check_against_maps``
     for one map): the gradient walk and ``exclude`` of each centroid cell, reading the Sobel
-    magnitude and unknown counts of :func:`sobel_unknown` only at the cells they visit.
+    magnitude and unknown counts of :func:`cfe_detect_maps` only at the cells they visit.
 
     Args:
         cells: int64 (n, 2) ``(row, col)`` of each centroid on this map (may lie outside it).
@@ -1199,8 +1200,8 @@ def cfe_evaluate(const signed char[:, ::1] grid, cnp.int64_t r0, cnp.int64_t c0,
 
 
 def cfe_detect_maps(const signed char[:, ::1] grid, double frontier_thres, double upper_thres):
-    """The whole-grid part of CFE's detector in one pass: :func:`sobel_unknown`, the magnitude
-    ``|gx| + |gy|`` and :func:`mrexplore.strategies.cfe.detect.frontier_cells` (unknown cells off
+    """The whole-grid part of CFE's detector in one pass: the Sobel gradients and unknown counts,
+    the magnitude ``|gx| + |gy|`` and :func:`mrexplore.strategies.cfe.detect.frontier_cells` (unknown cells off
     the border ring with ``frontier_thres <= magnitude <= upper_thres``).
 
     Returns:

@@ -622,23 +622,14 @@ def test_params_from_ros_yaml_refuses_bad_input(tmp_path):
 
 
 @pytest.mark.parametrize("seed", range(12))
-def test_compiled_detector_passes_equal_their_numpy_twins(seed):
-    # detect() runs Sobel + unknown counts and the clustering compiled: on random maps (sparse
-    # to dense frontiers, windows of 1 to 6 cells) the same integers and the same clusters in
-    # the same order as the numpy passes and the plain clustering loop
+def test_compiled_clustering_equals_the_plain_loop(seed):
+    # detect() runs the clustering compiled: on random frontiers (sparse to dense, windows of 1
+    # to 6 cells) the same clusters in the same order as the plain clustering loop (the Sobel and
+    # unknown-count passes: test_cfe_compiled.py::test_the_detector_maps_equal_their_numpy_rules)
     from reference import cluster_frontier_cells_reference
-
-    from mrexplore import _kernels
 
     rng = np.random.default_rng(seed)
     shape = (int(rng.integers(1, 60)), int(rng.integers(1, 60)))
-    grid = rng.choice(np.array([UNKNOWN, FREE, OCCUPIED], dtype=np.int8), size=shape,
-                      p=rng.dirichlet([1.0, 1.0, 0.5]))
-    gx, gy, count = _kernels.sobel_unknown(grid)
-    want_gx, want_gy = sobel(grid)
-    np.testing.assert_array_equal(gx, want_gx)
-    np.testing.assert_array_equal(gy, want_gy)
-    np.testing.assert_array_equal(count, unknown_neighbours(grid))
     frontier = rng.random(shape) < rng.uniform(0.02, 0.6)
     rad = int(rng.integers(1, 7))
     got, want = cluster_frontier_cells(frontier, rad), cluster_frontier_cells_reference(frontier, rad)
