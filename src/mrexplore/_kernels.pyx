@@ -916,6 +916,22 @@ cdef double _pairwise_sum(const double* a, Py_ssize_t n) noexcept nogil:
 cdef double _DIAGONAL = hypot(1.0, 1.0)  # the length of a diagonal step, as numpy's np.hypot
 
 
+cdef inline bint _carry(cnp.int64_t* rem, cnp.int64_t* pos, cnp.int64_t delta,
+                        cnp.int64_t n) noexcept nogil:
+    """One step of _line_lengths' carried division on one axis: the remainder grows by
+    ``2 delta``; a carry past ``[0, 2n)`` moves ``pos`` by one. True if it moved."""
+    rem[0] += 2 * delta
+    if rem[0] >= 2 * n:
+        rem[0] -= 2 * n
+        pos[0] += 1
+        return True
+    if rem[0] < 0:
+        rem[0] += 2 * n
+        pos[0] -= 1
+        return True
+    return False
+
+
 cdef void _line_lengths(const signed char[:, ::1] grid, cnp.int64_t r0, cnp.int64_t c0,
                         cnp.int64_t r1, cnp.int64_t c1, vector[double]& free,
                         vector[double]& nonfree, vector[double]& oob, double* out) noexcept nogil:
@@ -940,26 +956,8 @@ cdef void _line_lengths(const signed char[:, ::1] grid, cnp.int64_t r0, cnp.int6
     rem_r = n
     rem_c = n
     for k in range(1, n + 1):
-        rem_r += 2 * d_row
-        moved_r = True
-        if rem_r >= 2 * n:
-            rem_r -= 2 * n
-            r += 1
-        elif rem_r < 0:
-            rem_r += 2 * n
-            r -= 1
-        else:
-            moved_r = False
-        rem_c += 2 * d_col
-        moved_c = True
-        if rem_c >= 2 * n:
-            rem_c -= 2 * n
-            c += 1
-        elif rem_c < 0:
-            rem_c += 2 * n
-            c -= 1
-        else:
-            moved_c = False
+        moved_r = _carry(&rem_r, &r, d_row, n)
+        moved_c = _carry(&rem_c, &c, d_col, n)
         step = _DIAGONAL if moved_r and moved_c else 1.0  # hypot(dr, dc) of a unit step
         if r < 0 or r >= rows or c < 0 or c >= cols:
             oob.push_back(step)
