@@ -19,6 +19,7 @@ import numpy as np
 
 cimport numpy as cnp
 from libc.math cimport INFINITY, NAN, ceil, cos, fabs, hypot, sin, sqrt
+from libc.string cimport memcpy
 from libcpp.vector cimport vector
 
 cnp.import_array()
@@ -870,11 +871,23 @@ cdef void _grid_bfs(int* work, int w, int* queue, const cnp.int64_t[:, ::1] seed
 
 cdef void _write_distances(const int* work, int w, int ny, int nx, double* out) noexcept nogil:
     cdef int r, c, n
+    cdef const int* row
+    cdef double* dst
+    cdef double obstacle = <double>(nx * ny), unreachable = <double>(nx * ny + 1)
     for r in range(ny):
+        row = work + (r + 1) * w + 1
+        dst = out + r * nx
         for c in range(nx):
-            n = work[(r + 1) * w + c + 1]
-            out[r * nx + c] = <double>n if n >= 0 else (
-                <double>(nx * ny) if n == _OBSTACLE else <double>(nx * ny + 1))
+            n = row[c]
+            dst[c] = <double>n if n >= 0 else (obstacle if n == _OBSTACLE else unreachable)
+
+
+# target_distances' search state, kept between calls (the padding's codes never change; the
+# queue only grows): it runs with the GIL held, so the state is not shared between threads
+cdef vector[int] _td_work, _td_goal, _td_queue
+cdef int _td_code[256]
+for _v in range(256):
+    _td_code[_v] = _BLOCKED if _v in (LETHAL, LETHAL - 1, NO_INFORMATION) else _UNSEEN
 
 
 def target_distances(const unsigned char[:, ::1] cost, corners, const cnp.int64_t[:, ::1] seeds,
@@ -884,36 +897,42 @@ def target_distances(const unsigned char[:, ::1] cost, corners, const cnp.int64_
     ``corners`` (k, 2) ``(mx, my)`` as ``within_robot`` (None: no cells), ``goal_out`` = the
     same from the last seed alone with no cells spared (both all unreachable without seeds).
 
-    The same values as the two calls: the blocked cells are classified once, copied for the
-    goal search, and the footprint's cells opened for the path search.
+    The same values as the two calls: the blocked cells are classified once (by a table of
+    the 256 costs), copied for the goal search, and the footprint's cells opened for the path
+    search; the padded grids and the queue are kept between calls.
     """
     cdef int ny = cost.shape[0], nx = cost.shape[1], k = seeds.shape[0], r, c, w = nx + 2, x, y
-    cdef vector[int] work, goal_work, queue, lo, hi
-    cdef unsigned char v
+    cdef size_t size = <size_t>(w * (ny + 2))
+    cdef vector[int] lo, hi
     cdef const cnp.int64_t[:, ::1] cv
-    with nogil:
-        work.assign(w * (ny + 2), _BORDER)
-        queue.resize(nx * ny + k + 1)
-        for r in range(ny):
-            for c in range(nx):
-                v = cost[r, c]
-                work[(r + 1) * w + c + 1] = _BLOCKED if (
-                    v == LETHAL or v == LETHAL - 1 or v == NO_INFORMATION) else _UNSEEN
-        goal_work = work
-        if k > 0:
-            _grid_bfs(&goal_work[0], w, &queue[0], seeds, k - 1, k)
-        _write_distances(&goal_work[0], w, ny, nx, &goal_out[0, 0])
+    cdef int* row
+    cdef const unsigned char* src
+    if _td_work.size() != size:
+        _td_work.assign(size, _BORDER)
+        _td_goal.assign(size, _BORDER)
+    if _td_queue.size() < <size_t>(nx * ny + k + 1):
+        _td_queue.resize(nx * ny + k + 1)
+    for r in range(ny):
+        row = &_td_work[0] + (r + 1) * w + 1
+        src = &cost[r, 0]
+        for c in range(nx):
+            row[c] = _td_code[src[c]]
+    memcpy(&_td_goal[0], &_td_work[0], size * sizeof(int))
+    if k > 0:
+        _grid_bfs(&_td_goal[0], w, &_td_queue[0], seeds, k - 1, k)
+    if nx * ny > 0:
+        _write_distances(&_td_goal[0], w, ny, nx, &goal_out[0, 0])
     if corners is not None:
         cv = corners
         _polygon_columns(ny, nx, cv, &lo, &hi)
         for x in range(nx):
             for y in range(lo[x], hi[x] + 1):
-                if work[(y + 1) * w + x + 1] == _BLOCKED:
-                    work[(y + 1) * w + x + 1] = _UNSEEN
-    with nogil:
-        if k > 0:
-            _grid_bfs(&work[0], w, &queue[0], seeds, 0, k)
-        _write_distances(&work[0], w, ny, nx, &path_out[0, 0])
+                if _td_work[(y + 1) * w + x + 1] == _BLOCKED:
+                    _td_work[(y + 1) * w + x + 1] = _UNSEEN
+    if k > 0:
+        _grid_bfs(&_td_work[0], w, &_td_queue[0], seeds, 0, k)
+    if nx * ny > 0:
+        _write_distances(&_td_work[0], w, ny, nx, &path_out[0, 0])
 
 
 def plan_window(const double[:, ::1] plan, double x, double y, double threshold):
