@@ -41,13 +41,19 @@ def clearance(grid: np.ndarray, resolution: float) -> np.ndarray:
     return np.maximum(centre - resolution / 2.0, 0.0).astype(np.float32)
 
 
+def too_close_reach(resolution: float, min_clearance: float) -> int:
+    """The cells [cells] within which :func:`too_close` looks for an occupied cell: a cell's
+    value depends on its own row and column offsets up to this far, no farther."""
+    return int(np.ceil((max(min_clearance, 0.0) + resolution / 2.0) / resolution)) + 1
+
+
 def too_close(grid: np.ndarray, resolution: float, min_clearance: float) -> np.ndarray:
     """bool (rows, cols): ``clearance(grid, resolution) < min_clearance`` [m], without a
     whole-grid distance transform: the comparison depends only on the squared distance to the
     nearest occupied cell, so it is read from a table by squared distance over a search no
     farther than ``min_clearance`` reaches (the same floats and comparison as :func:`clearance`).
     """
-    reach = int(np.ceil((max(min_clearance, 0.0) + resolution / 2.0) / resolution)) + 1
+    reach = too_close_reach(resolution, min_clearance)
     d2 = np.arange(reach * reach + 1, dtype=np.float64)
     centre = np.append(np.sqrt(d2), np.inf) * resolution
     near = (np.maximum(centre - resolution / 2.0, 0.0).astype(np.float32) < min_clearance).astype(np.float64)
@@ -84,6 +90,24 @@ def changed_box(old: np.ndarray, new: np.ndarray) -> tuple[tuple[int, int], tupl
         return None
     cols = np.flatnonzero(differ[rows[0]:rows[-1] + 1].any(axis=0))
     return (int(rows[0]), int(rows[-1])), (int(cols[0]), int(cols[-1]))
+
+
+def changed_tiles(old: np.ndarray, new: np.ndarray, tile: int
+                  ) -> list[tuple[tuple[int, int], tuple[int, int]]]:
+    """The ``tile`` x ``tile`` blocks (inclusive cell ranges ``(rows, cols)``, the last ones cut
+    at the grid's edge) that hold a cell where the grids ``old`` and ``new`` (same shape)
+    differ, row by row: the changes of many robots far apart, without the box spanning them."""
+    differ = old != new
+    n_rows, n_cols = differ.shape
+    rows = -(-n_rows // tile) * tile
+    cols = -(-n_cols // tile) * tile
+    padded = np.zeros((rows, cols), dtype=bool)
+    padded[:n_rows, :n_cols] = differ
+    hit = padded.reshape(rows // tile, tile, cols // tile, tile).any(axis=(1, 3))
+    blocks_r, blocks_c = np.nonzero(hit)
+    return [((int(i) * tile, min((int(i) + 1) * tile, n_rows) - 1),
+             (int(j) * tile, min((int(j) + 1) * tile, n_cols) - 1))
+            for i, j in zip(blocks_r, blocks_c, strict=True)]
 
 
 def update_costmap(cost: np.ndarray, grid: np.ndarray, resolution: float, radius: float,

@@ -18,7 +18,7 @@ from mrexplore import _kernels
 from mrexplore.grid import OCCUPIED, UNKNOWN, Point, disc_cells
 from mrexplore.params import param
 from mrexplore.robot.frontiers import frontier_clusters
-from mrexplore.robot.planning import too_close
+from mrexplore.robot.planning import changed_tiles, too_close, too_close_reach
 from mrexplore.strategies.base import GoalStatus, Observation, StrategySpec, TeamInfo
 
 
@@ -32,6 +32,18 @@ class NearestParams:
     clearance: float = param(0.2, "path cells need this clearance to mapped walls [m]", ge=0.0)
 
 
+_TILE = 64  # [cells] the blocks in which nearest's step costs are brought up to date
+
+
+def cost_grid(merged: np.ndarray, resolution: float, clearance: float) -> np.ndarray:
+    """nearest's step costs of a merged map: 1 on known free cells whose clearance to the
+    mapped walls is at least ``clearance`` [m], ``inf`` elsewhere (unknown, walls, too near)."""
+    cost = np.ones(merged.shape)
+    cost[(merged == UNKNOWN) | (merged == OCCUPIED)] = np.inf
+    cost[too_close(merged, resolution, clearance)] = np.inf  # clearance() < it, windowed
+    return cost
+
+
 class Nearest:
     """Greedy nearest-frontier assignment on the merged map."""
 
@@ -40,10 +52,13 @@ class Nearest:
         self.rate_hz = params.rate_hz
         self.team: TeamInfo | None = None
         self.blacklist: list[list[tuple[float, float, float]]] = []
+        # the merged map the last step costs were made from, and those costs (updated in place)
+        self._costs: tuple[np.ndarray, np.ndarray] | None = None
 
     def reset(self, team: TeamInfo, rng: np.random.Generator) -> None:
         self.team = team
         self.blacklist = [[] for _ in range(team.n_robots)]
+        self._costs = None
 
     def decide(self, obs: Observation) -> dict[int, Point | None]:
         assert self.team is not None
@@ -95,12 +110,30 @@ class Nearest:
         return keep
 
     def _cost(self, merged: np.ndarray) -> np.ndarray:
-        """Step costs over known free space with clearance; unknown and walls are impassable."""
+        """Step costs over known free space with clearance; unknown and walls are impassable.
+
+        Computed again only near the blocks of the map that changed since the last decision
+        (:func:`cost_grid` of each changed block's cells within ``too_close_reach``, from the map
+        within twice that: a cell's cost depends on no cell farther), the same values as
+        computing the whole grid (``tests/strategies/test_nearest.py``)."""
         assert self.team is not None
-        res = self.team.resolution
-        cost = np.ones(merged.shape)
-        cost[(merged == UNKNOWN) | (merged == OCCUPIED)] = np.inf
-        cost[too_close(merged, res, self.params.clearance)] = np.inf  # clearance() < it, windowed
+        res, clearance = self.team.resolution, self.params.clearance
+        kept = self._costs
+        if kept is None or kept[0].shape != merged.shape:
+            cost = cost_grid(merged, res, clearance)
+        else:
+            old, cost = kept
+            reach = too_close_reach(res, clearance)
+            n_rows, n_cols = merged.shape
+            for (r0, r1), (c0, c1) in changed_tiles(old, merged, _TILE):
+                # the cells within reach of the block, from the map within 2 reach of it
+                a0, a1 = max(r0 - reach, 0), min(r1 + reach, n_rows - 1)
+                b0, b1 = max(c0 - reach, 0), min(c1 + reach, n_cols - 1)
+                w0, w1 = max(r0 - 2 * reach, 0), min(r1 + 2 * reach, n_rows - 1)
+                v0, v1 = max(c0 - 2 * reach, 0), min(c1 + 2 * reach, n_cols - 1)
+                part = cost_grid(merged[w0:w1 + 1, v0:v1 + 1], res, clearance)
+                cost[a0:a1 + 1, b0:b1 + 1] = part[a0 - w0:a1 - w0 + 1, b0 - v0:b1 - v0 + 1]
+        self._costs = (merged.copy(), cost)
         return cost
 
     def _nearest_clusters(self, obs: Observation, i: int, cost: np.ndarray, labels: np.ndarray,
