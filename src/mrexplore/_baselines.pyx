@@ -19,6 +19,7 @@ import numpy as np
 
 cimport numpy as cnp
 from libc.limits cimport INT_MAX
+from libc.math cimport INFINITY, cos, fabs, sin
 from libcpp.vector cimport vector
 
 cnp.import_array()
@@ -234,3 +235,77 @@ def descend(const int[:, :, ::1] dist, const double[::1] gains, double k_attract
                     min_dis = d
             iteration += 1
     return path[n_path - 1] // f.cols, path[n_path - 1] % f.cols
+
+
+# visible_unknown's marks, kept between calls (a cell counts once per source cell): a mark is
+# valid when it equals the current source's stamp. Runs with the GIL held (not shared).
+cdef vector[unsigned int] _view_mark
+cdef unsigned int _view_stamp = 0
+
+
+def visible_unknown(const signed char[:, ::1] grid, const long long[::1] cells, int n_rays,
+                    double max_cells):
+    """For each flat index of ``cells``: the unknown (-1) cells seen from its centre by
+    ``n_rays`` rays evenly over the full turn, each walked cell by cell (Amanatides & Woo) up to
+    ``max_cells`` [cells] and stopped by an occupied (100) cell or the grid's edge; unknown cells
+    do not stop a ray (what a sensor there could see if the unknown space were open). Each cell
+    counts once per source; -1 entries give 0. See :func:`mrexplore.strategies.fplus.visible_unknown`.
+
+    Returns:
+        int64 (len(cells),) counts.
+    """
+    global _view_stamp
+    cdef Py_ssize_t rows = grid.shape[0], cols = grid.shape[1], n = cells.shape[0], i, k
+    cdef Py_ssize_t r, c, idx
+    cdef int step_r, step_c
+    cdef long long count
+    cdef double angle, dx, dy, t_x, t_y, dt_x, dt_y, t
+    cdef signed char v
+    out = np.zeros(n, dtype=np.int64)
+    cdef long long[::1] o = out
+    if <Py_ssize_t>_view_mark.size() < rows * cols:
+        _view_mark.assign(rows * cols, 0)
+        _view_stamp = 0
+    for i in range(n):
+        if cells[i] < 0 or cells[i] >= rows * cols:
+            continue
+        _view_stamp += 1
+        if _view_stamp == 0:
+            for k in range(<Py_ssize_t>_view_mark.size()):
+                _view_mark[k] = 0
+            _view_stamp = 1
+        count = 0
+        for k in range(n_rays):
+            angle = 2.0 * 3.141592653589793 * k / n_rays
+            dx = cos(angle)
+            dy = sin(angle)
+            r = cells[i] // cols
+            c = cells[i] - r * cols
+            step_c = 1 if dx > 0 else -1
+            step_r = 1 if dy > 0 else -1
+            # from the cell's centre: half a cell to the first boundary on each axis
+            dt_x = fabs(1.0 / dx) if dx != 0 else INFINITY
+            dt_y = fabs(1.0 / dy) if dy != 0 else INFINITY
+            t_x = 0.5 * dt_x
+            t_y = 0.5 * dt_y
+            t = 0.0
+            while t <= max_cells:
+                idx = r * cols + c
+                v = grid[r, c]
+                if v == 100:
+                    break
+                if v == -1 and _view_mark[idx] != _view_stamp:
+                    _view_mark[idx] = _view_stamp
+                    count += 1
+                if t_x < t_y:
+                    t = t_x
+                    t_x += dt_x
+                    c += step_c
+                else:
+                    t = t_y
+                    t_y += dt_y
+                    r += step_r
+                if r < 0 or r >= rows or c < 0 or c >= cols:
+                    break
+        o[i] = count
+    return out

@@ -235,3 +235,39 @@ def test_fragments_count_when_no_cluster_of_min_cluster_cells_is_left(corridor):
     obs = observation(0.0, grid, spec, [ROBOT])
     assert started(1, min_cluster=4).decide(obs) == {0: LEFT}
     assert started(1, min_cluster=4, small_clusters=False).decide(obs) == {}
+
+
+def test_visible_unknown_by_hand():
+    # a 5 x 7 room of unknown cells with a wall column at col 4 from row 1 to row 3
+    grid = np.full((5, 7), UNKNOWN, dtype=np.int8)
+    grid[1:4, 4] = OCCUPIED
+    grid[2, 2] = FREE
+    centre = 2 * 7 + 2
+    # 4 rays (east, north, west, south) from (2, 2): east (2, 3), then the wall;
+    # north (3, 2), (4, 2); west (2, 1), (2, 0); south (1, 2), (0, 2): 7 cells
+    assert fplus.visible_unknown(grid, np.array([centre]), 4, 10.0).tolist() == [7]
+    # reach 1 cell: one cell per ray
+    assert fplus.visible_unknown(grid, np.array([centre]), 4, 1.0).tolist() == [4]
+    # the same cell twice and a -1: the counts follow the input's shape
+    got = fplus.visible_unknown(grid, np.array([[centre, -1], [centre, centre]]), 4, 10.0)
+    assert got.tolist() == [[7, 0], [7, 7]]
+    # many rays count each cell once: at most every unknown cell on this side of the wall
+    # and the ones past its ends
+    many = int(fplus.visible_unknown(grid, np.array([centre]), 720, 10.0)[0])
+    assert many <= int((grid == UNKNOWN).sum())
+    assert many > 7
+
+
+def test_view_gain_prefers_the_goal_that_sees_more(corridor):
+    grid, spec = corridor
+    grid = grid.copy()
+    grid[:, 19] = OCCUPIED  # the right end: 3 unknown cells (col 18) in sight, then a wall
+    grid[:, 0:2] = UNKNOWN  # the left end: cols 0-1 all unknown, 10 cells in sight of (2, 2)
+    assert fplus.visible_unknown(grid, np.array([2 * 20 + 2, 2 * 20 + 17]), 90, 10.0).tolist() == [10, 3]
+    robot = (1.35, 0.25)  # cell (2, 13): 11 cells to LEFT, 4 to RIGHT
+    assert started(1).decide(observation(0.0, grid, spec, [robot])) == {0: RIGHT}
+    # LEFT: 1.1 m / 0.3 m/s - 0.3 s of gain = 3.37 s, RIGHT 0.4 / 0.3 - 0.3 = 1.03 s; with
+    # 100 s/m^2 of view (0.01 m^2 a cell): LEFT 3.37 - 10 = -6.63 s, RIGHT 1.03 - 3 = -1.97 s
+    assert started(1, view_weight=100.0).decide(observation(0.0, grid, spec, [robot])) == {0: LEFT}
+    # at 10 s/m^2: LEFT 2.37 s, RIGHT 0.73 s: the nearer one still
+    assert started(1, view_weight=10.0).decide(observation(0.0, grid, spec, [robot])) == {0: RIGHT}

@@ -50,6 +50,7 @@ import dataclasses
 
 import numpy as np
 
+from mrexplore import _baselines
 from mrexplore.grid import UNKNOWN, Point
 from mrexplore.params import param
 from mrexplore.strategies.base import GoalStatus, Observation, StrategySpec, TeamInfo
@@ -80,6 +81,13 @@ class FPlusParams:
                                 ge=0.0)
     share_radius: float = param(3.0, "half side of the squares around a goal and a teammate's goal "
                                 "whose common unknown cells count for share_weight [m]", gt=0.0)
+    view_weight: float = param(0.0, "time a square metre of unknown cells in sight of the goal "
+                               "cell is worth [s/m^2] (rays over the full turn, unknown space "
+                               "taken as open, walls stop them); 0: off", ge=0.0)
+    view_range: float = param(10.0, "how far the rays of view_weight reach [m]", gt=0.0)
+    view_cap: float = param(30.0, "unknown area in sight beyond which a goal gains no more [m^2]",
+                            ge=0.0)
+    view_rays: int = param(90, "rays of view_weight over the full turn", ge=1)
     switch_margin: float = param(5.0, "a robot's current cluster costs this much less for it [s]",
                                  ge=0.0)
     near_radius: float = param(0.0, "frontier cells this close to a robot are left to the others "
@@ -158,6 +166,26 @@ def unknown_near(merged: np.ndarray, cells: np.ndarray, half: int) -> np.ndarray
     c0, c1 = np.clip(c - half, 0, cols), np.clip(c + half + 1, 0, cols)
     count = integral[r1, c1] - integral[r0, c1] - integral[r1, c0] + integral[r0, c0]
     return np.where(cells >= 0, count, 0)
+
+
+def visible_unknown(merged: np.ndarray, cells: np.ndarray, n_rays: int, reach: float
+                    ) -> np.ndarray:
+    """Unknown cells in sight of each flat index of ``cells`` (any shape; -1 entries give 0):
+    ``n_rays`` rays from the cell's centre over the full turn, walked cell by cell up to
+    ``reach`` [cells], stopped by occupied cells and the grid's edge but not by unknown ones;
+    each cell counts once per source (compiled: ``_baselines.visible_unknown``).
+
+    Examples:
+        >>> g = np.full((1, 7), -1, dtype=np.int8)
+        >>> g[0, 3], g[0, 5] = 0, 100
+        >>> visible_unknown(g, np.array([3, -1]), 4, 10.0)  # west 0-2, east 4 (5 is a wall)
+        array([4, 0])
+    """
+    flat = np.ascontiguousarray(np.asarray(cells, dtype=np.int64).ravel())
+    unique, back = np.unique(flat, return_inverse=True)
+    counts = _baselines.visible_unknown(np.ascontiguousarray(merged, dtype=np.int8), unique,
+                                        int(n_rays), float(reach))
+    return counts[back].reshape(np.shape(cells))
 
 
 def integral_unknown(merged: np.ndarray) -> np.ndarray:
@@ -249,6 +277,9 @@ class FPlus(BlacklistedAssigner):
         if p.area_weight > 0:
             half = int(round(p.area_radius / res))
             cost -= p.area_weight * unknown_near(obs.merged, costs.cell, half) * res * res
+        if p.view_weight > 0:
+            seen = visible_unknown(obs.merged, costs.cell, p.view_rays, p.view_range / res)
+            cost -= p.view_weight * np.minimum(seen * res * res, p.view_cap)
         heading = {i: current_cluster(obs, i, costs.labels, p.keep_radius)
                    for i in range(self.team.n_robots)}
         for i, k in heading.items():
