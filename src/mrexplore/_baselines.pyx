@@ -243,69 +243,107 @@ cdef vector[unsigned int] _view_mark
 cdef unsigned int _view_stamp = 0
 
 
+cdef long long _view_rays(const signed char[:, ::1] grid, Py_ssize_t source, int n_rays,
+                          double max_cells, const unsigned char* skip, unsigned char* seen):
+    """The rays of :func:`visible_unknown` from the centre of the flat cell ``source``: the
+    unknown cells they meet (once each under the current stamp), not counting those ``skip``
+    marks (NULL: none); each is marked in ``seen`` too (NULL: not kept)."""
+    cdef Py_ssize_t rows = grid.shape[0], cols = grid.shape[1], r, c, idx
+    cdef int k, step_r, step_c
+    cdef long long count = 0
+    cdef double angle, dx, dy, t_x, t_y, dt_x, dt_y, t
+    cdef signed char v
+    for k in range(n_rays):
+        angle = 2.0 * 3.141592653589793 * k / n_rays
+        dx = cos(angle)
+        dy = sin(angle)
+        r = source // cols
+        c = source - r * cols
+        step_c = 1 if dx > 0 else -1
+        step_r = 1 if dy > 0 else -1
+        # from the cell's centre: half a cell to the first boundary on each axis
+        dt_x = fabs(1.0 / dx) if dx != 0 else INFINITY
+        dt_y = fabs(1.0 / dy) if dy != 0 else INFINITY
+        t_x = 0.5 * dt_x
+        t_y = 0.5 * dt_y
+        t = 0.0
+        while t <= max_cells:
+            idx = r * cols + c
+            v = grid[r, c]
+            if v == 100:
+                break
+            if v == -1 and _view_mark[idx] != _view_stamp:
+                _view_mark[idx] = _view_stamp
+                if seen != NULL:
+                    seen[idx] = 1
+                if skip == NULL or not skip[idx]:
+                    count += 1
+            if t_x < t_y:
+                t = t_x
+                t_x += dt_x
+                c += step_c
+            else:
+                t = t_y
+                t_y += dt_y
+                r += step_r
+            if r < 0 or r >= rows or c < 0 or c >= cols:
+                break
+    return count
+
+
+cdef void _next_view_stamp(Py_ssize_t n):
+    global _view_stamp
+    cdef Py_ssize_t k
+    if <Py_ssize_t>_view_mark.size() < n:
+        _view_mark.assign(n, 0)
+        _view_stamp = 0
+    _view_stamp += 1
+    if _view_stamp == 0:
+        for k in range(<Py_ssize_t>_view_mark.size()):
+            _view_mark[k] = 0
+        _view_stamp = 1
+
+
 def visible_unknown(const signed char[:, ::1] grid, const long long[::1] cells, int n_rays,
-                    double max_cells):
+                    double max_cells, const unsigned char[:, ::1] skip=None):
     """For each flat index of ``cells``: the unknown (-1) cells seen from its centre by
     ``n_rays`` rays evenly over the full turn, each walked cell by cell (Amanatides & Woo) up to
     ``max_cells`` [cells] and stopped by an occupied (100) cell or the grid's edge; unknown cells
     do not stop a ray (what a sensor there could see if the unknown space were open). Each cell
-    counts once per source; -1 entries give 0. See :func:`mrexplore.strategies.fplus.visible_unknown`.
+    counts once per source; cells that ``skip`` (uint8, the grid's shape) marks do not count;
+    -1 entries give 0. See :func:`mrexplore.strategies.fplus.visible_unknown`.
 
     Returns:
         int64 (len(cells),) counts.
     """
-    global _view_stamp
-    cdef Py_ssize_t rows = grid.shape[0], cols = grid.shape[1], n = cells.shape[0], i, k
-    cdef Py_ssize_t r, c, idx
-    cdef int step_r, step_c
-    cdef long long count
-    cdef double angle, dx, dy, t_x, t_y, dt_x, dt_y, t
-    cdef signed char v
+    cdef Py_ssize_t rows = grid.shape[0], cols = grid.shape[1], n = cells.shape[0], i
+    cdef const unsigned char* sp = NULL
     out = np.zeros(n, dtype=np.int64)
     cdef long long[::1] o = out
-    if <Py_ssize_t>_view_mark.size() < rows * cols:
-        _view_mark.assign(rows * cols, 0)
-        _view_stamp = 0
+    if skip is not None:
+        if skip.shape[0] != rows or skip.shape[1] != cols:
+            raise ValueError("skip and grid differ in shape")
+        sp = &skip[0, 0]
     for i in range(n):
         if cells[i] < 0 or cells[i] >= rows * cols:
             continue
-        _view_stamp += 1
-        if _view_stamp == 0:
-            for k in range(<Py_ssize_t>_view_mark.size()):
-                _view_mark[k] = 0
-            _view_stamp = 1
-        count = 0
-        for k in range(n_rays):
-            angle = 2.0 * 3.141592653589793 * k / n_rays
-            dx = cos(angle)
-            dy = sin(angle)
-            r = cells[i] // cols
-            c = cells[i] - r * cols
-            step_c = 1 if dx > 0 else -1
-            step_r = 1 if dy > 0 else -1
-            # from the cell's centre: half a cell to the first boundary on each axis
-            dt_x = fabs(1.0 / dx) if dx != 0 else INFINITY
-            dt_y = fabs(1.0 / dy) if dy != 0 else INFINITY
-            t_x = 0.5 * dt_x
-            t_y = 0.5 * dt_y
-            t = 0.0
-            while t <= max_cells:
-                idx = r * cols + c
-                v = grid[r, c]
-                if v == 100:
-                    break
-                if v == -1 and _view_mark[idx] != _view_stamp:
-                    _view_mark[idx] = _view_stamp
-                    count += 1
-                if t_x < t_y:
-                    t = t_x
-                    t_x += dt_x
-                    c += step_c
-                else:
-                    t = t_y
-                    t_y += dt_y
-                    r += step_r
-                if r < 0 or r >= rows or c < 0 or c >= cols:
-                    break
-        o[i] = count
+        _next_view_stamp(rows * cols)
+        o[i] = _view_rays(grid, cells[i], n_rays, max_cells, sp, NULL)
+    return out
+
+
+def visible_mask(const signed char[:, ::1] grid, const long long[::1] cells, int n_rays,
+                 double max_cells):
+    """uint8 (rows, cols): 1 on the unknown cells that :func:`visible_unknown`'s rays from any
+    of ``cells`` (flat indices; -1 entries are left out) meet."""
+    cdef Py_ssize_t rows = grid.shape[0], cols = grid.shape[1], n = cells.shape[0], i
+    out = np.zeros((rows, cols), dtype=np.uint8)
+    cdef unsigned char[:, ::1] o = out
+    if rows * cols == 0:
+        return out
+    for i in range(n):
+        if cells[i] < 0 or cells[i] >= rows * cols:
+            continue
+        _next_view_stamp(rows * cols)
+        _view_rays(grid, cells[i], n_rays, max_cells, NULL, &o[0, 0])
     return out

@@ -258,16 +258,39 @@ def test_visible_unknown_by_hand():
     assert many > 7
 
 
-def test_view_gain_prefers_the_goal_that_sees_more(corridor):
+def test_visible_mask_and_skip_by_hand():
+    grid = np.full((5, 7), UNKNOWN, dtype=np.int8)
+    grid[1:4, 4] = OCCUPIED
+    grid[2, 2] = FREE
+    mask = fplus.visible_mask(grid, np.array([2 * 7 + 2, -1]), 4, 10.0)
+    assert sorted(zip(*np.nonzero(mask), strict=True)) == [
+        (0, 2), (1, 2), (2, 0), (2, 1), (2, 3), (3, 2), (4, 2)]
+    # from (4, 2), the top row past the wall's end: itself, east (4, 3)-(4, 6), west (4, 1),
+    # (4, 0), south (3, 2), (1, 2), (0, 2) past the free (2, 2): 10 cells
+    top = np.array([4 * 7 + 2])
+    assert fplus.visible_unknown(grid, top, 4, 10.0).tolist() == [10]
+    # the mask holds (4, 2), (3, 2), (1, 2), (0, 2) of them
+    assert fplus.visible_unknown(grid, top, 4, 10.0, skip=mask).tolist() == [6]
+
+
+def test_view_gain_counts_what_the_robot_does_not_see_already(corridor):
     grid, spec = corridor
     grid = grid.copy()
-    grid[:, 19] = OCCUPIED  # the right end: 3 unknown cells (col 18) in sight, then a wall
-    grid[:, 0:2] = UNKNOWN  # the left end: cols 0-1 all unknown, 10 cells in sight of (2, 2)
-    assert fplus.visible_unknown(grid, np.array([2 * 20 + 2, 2 * 20 + 17]), 90, 10.0).tolist() == [10, 3]
+    grid[:, 19] = OCCUPIED  # the right end: a column of unknown cells (col 18), then a wall
+    grid[:, 0:2] = UNKNOWN  # the left end: cols 0-1 all unknown
+    grid[2, 7] = OCCUPIED  # a post in the corridor: the robot's row-2 ray west stops at it
     robot = (1.35, 0.25)  # cell (2, 13): 11 cells to LEFT, 4 to RIGHT
+    reach = 100.0  # view_range 10 m over 0.1 m cells, with the default 90 rays
+    skip = fplus.visible_mask(grid, np.array([2 * 20 + 13]), 90, reach)
+    gained = fplus.visible_unknown(grid, np.array([2 * 20 + 2, 2 * 20 + 17]), 90, reach, skip)
+    assert np.all(skip[1:4, 18])  # the right end's cells are in the robot's own sight
+    g_left, g_right = gained.tolist()
+    assert g_left > g_right  # past the post, the left end sees cells the robot does not
     assert started(1).decide(observation(0.0, grid, spec, [robot])) == {0: RIGHT}
-    # LEFT: 1.1 m / 0.3 m/s - 0.3 s of gain = 3.37 s, RIGHT 0.4 / 0.3 - 0.3 = 1.03 s; with
-    # 100 s/m^2 of view (0.01 m^2 a cell): LEFT 3.37 - 10 = -6.63 s, RIGHT 1.03 - 3 = -1.97 s
-    assert started(1, view_weight=100.0).decide(observation(0.0, grid, spec, [robot])) == {0: LEFT}
-    # at 10 s/m^2: LEFT 2.37 s, RIGHT 0.73 s: the nearer one still
-    assert started(1, view_weight=10.0).decide(observation(0.0, grid, spec, [robot])) == {0: RIGHT}
+    # LEFT (its nearest cell (1, 2), round the post: 10 straight steps and a diagonal, 1.141 m):
+    # 1.141 / 0.3 m/s - 0.3 s of frontier gain = 3.505 s, RIGHT 0.4 / 0.3 - 0.3 = 1.033 s,
+    # 2.471 s apart; the view takes weight * gained * 0.01 m^2 off each
+    for margin, expected_x in ((2.5, LEFT.x), (2.2, RIGHT.x)):
+        weight = margin / ((g_left - g_right) * 0.01)
+        goal = started(1, view_weight=weight).decide(observation(0.0, grid, spec, [robot]))[0]
+        assert goal is not None and goal.x == pytest.approx(expected_x)

@@ -82,8 +82,9 @@ class FPlusParams:
     share_radius: float = param(3.0, "half side of the squares around a goal and a teammate's goal "
                                 "whose common unknown cells count for share_weight [m]", gt=0.0)
     view_weight: float = param(0.0, "time a square metre of unknown cells in sight of the goal "
-                               "cell is worth [s/m^2] (rays over the full turn, unknown space "
-                               "taken as open, walls stop them); 0: off", ge=0.0)
+                               "cell and of no robot's cell is worth [s/m^2] (rays over the full "
+                               "turn, unknown space taken as open, walls stop them); 0: off",
+                               ge=0.0)
     view_range: float = param(10.0, "how far the rays of view_weight reach [m]", gt=0.0)
     view_cap: float = param(30.0, "unknown area in sight beyond which a goal gains no more [m^2]",
                             ge=0.0)
@@ -168,12 +169,13 @@ def unknown_near(merged: np.ndarray, cells: np.ndarray, half: int) -> np.ndarray
     return np.where(cells >= 0, count, 0)
 
 
-def visible_unknown(merged: np.ndarray, cells: np.ndarray, n_rays: int, reach: float
-                    ) -> np.ndarray:
+def visible_unknown(merged: np.ndarray, cells: np.ndarray, n_rays: int, reach: float,
+                    skip: np.ndarray | None = None) -> np.ndarray:
     """Unknown cells in sight of each flat index of ``cells`` (any shape; -1 entries give 0):
     ``n_rays`` rays from the cell's centre over the full turn, walked cell by cell up to
     ``reach`` [cells], stopped by occupied cells and the grid's edge but not by unknown ones;
-    each cell counts once per source (compiled: ``_baselines.visible_unknown``).
+    each cell counts once per source, and not where ``skip`` (bool or uint8, the grid's shape)
+    is set (compiled: ``_baselines.visible_unknown``; ``skip`` from :func:`visible_mask`).
 
     Examples:
         >>> g = np.full((1, 7), -1, dtype=np.int8)
@@ -183,9 +185,18 @@ def visible_unknown(merged: np.ndarray, cells: np.ndarray, n_rays: int, reach: f
     """
     flat = np.ascontiguousarray(np.asarray(cells, dtype=np.int64).ravel())
     unique, back = np.unique(flat, return_inverse=True)
-    counts = _baselines.visible_unknown(np.ascontiguousarray(merged, dtype=np.int8), unique,
-                                        int(n_rays), float(reach))
+    counts = _baselines.visible_unknown(
+        np.ascontiguousarray(merged, dtype=np.int8), unique, int(n_rays), float(reach),
+        None if skip is None else np.ascontiguousarray(skip, dtype=np.uint8))
     return counts[back].reshape(np.shape(cells))
+
+
+def visible_mask(merged: np.ndarray, cells: np.ndarray, n_rays: int, reach: float) -> np.ndarray:
+    """bool (rows, cols): the unknown cells in sight (as :func:`visible_unknown`) of any of the
+    flat indices ``cells`` (-1 entries left out)."""
+    flat = np.ascontiguousarray(np.asarray(cells, dtype=np.int64).ravel())
+    return _baselines.visible_mask(np.ascontiguousarray(merged, dtype=np.int8), flat, int(n_rays),
+                                   float(reach)).astype(bool)
 
 
 def integral_unknown(merged: np.ndarray) -> np.ndarray:
@@ -278,7 +289,13 @@ class FPlus(BlacklistedAssigner):
             half = int(round(p.area_radius / res))
             cost -= p.area_weight * unknown_near(obs.merged, costs.cell, half) * res * res
         if p.view_weight > 0:
-            seen = visible_unknown(obs.merged, costs.cell, p.view_rays, p.view_range / res)
+            # what a robot would see by turning where it stands is no gain of going anywhere
+            here = [obs.spec.cell_of(pose.x, pose.y) for pose in obs.poses]
+            flat = np.array([r * obs.spec.cols + c if obs.spec.contains_cell(r, c) else -1
+                             for r, c in here], dtype=np.int64)
+            reach = p.view_range / res
+            skip = visible_mask(obs.merged, flat, p.view_rays, reach)
+            seen = visible_unknown(obs.merged, costs.cell, p.view_rays, reach, skip)
             cost -= p.view_weight * np.minimum(seen * res * res, p.view_cap)
         heading = {i: current_cluster(obs, i, costs.labels, p.keep_radius)
                    for i in range(self.team.n_robots)}
