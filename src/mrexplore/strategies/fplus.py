@@ -42,6 +42,10 @@ What each part answers (the measurements are in docs/strategies.md):
 8. **No unreachable goals twice.** A goal that ended ABORTED is avoided by that robot for
    ``blacklist_time`` [s] around ``blacklist_radius`` [m] (longer than the baselines' 60 s: an
    aborted frontier is usually behind a gap the robot cannot pass).
+9. **Optional: a view gain** (off by default: measured, it helps blocks and maze and loses
+   warehouse near). ``view_weight`` [s/m^2] per square metre of unknown cells in sight of a goal
+   cell (rays over the full turn up to ``view_range``, walls stop them, unknown cells do not)
+   and in no robot's sight from where it stands.
 """
 
 from __future__ import annotations
