@@ -175,7 +175,28 @@ def frontier_reference(grid: np.ndarray) -> np.ndarray:
                 if 0 <= nr < rows and 0 <= nc < cols and grid[nr, nc] == UNKNOWN:
                     out[r, c] = True
     return out
-    return out
+
+
+def frontier_clusters_reference(grid: np.ndarray, min_size: int = 1) -> tuple[np.ndarray, int]:
+    """frontiers.frontier_clusters as it was first written, with numpy: the mask by shifted
+    comparisons, label8, sizes by bincount, the kept clusters numbered again by a lookup."""
+    from mrexplore.imaging import label8
+
+    unknown = grid == UNKNOWN
+    touch = np.zeros_like(unknown)
+    touch[1:, :] |= unknown[:-1, :]
+    touch[:-1, :] |= unknown[1:, :]
+    touch[:, 1:] |= unknown[:, :-1]
+    touch[:, :-1] |= unknown[:, 1:]
+    labels, n = label8((grid == FREE) & touch)
+    if n == 0:
+        return labels.astype(np.int32), 0
+    sizes = np.bincount(labels.ravel())
+    keep = sizes >= min_size
+    keep[0] = False
+    relabel = np.zeros(n + 1, dtype=np.int32)
+    relabel[keep] = np.arange(1, int(keep.sum()) + 1, dtype=np.int32)
+    return relabel[labels], int(keep.sum())
 
 
 # -- local planner (base_local_planner / costmap_2d), twins of mrexplore._rollout ----------------

@@ -414,6 +414,47 @@ def distance_to(const unsigned char[:, ::1] feature):
     return out
 
 
+def frontier_labels(const signed char[:, ::1] grid, int min_size):
+    """:func:`mrexplore.robot.frontiers.frontier_clusters` in three passes: the frontier cells
+    (free, 0, with a 4-neighbour on the grid that is unknown, -1), their :func:`label8` labels,
+    and the clusters of fewer than ``min_size`` cells dropped and the rest numbered again in
+    order (only when any is dropped). Returns ``(labels int32, n)``."""
+    cdef Py_ssize_t rows = grid.shape[0], cols = grid.shape[1], r, c
+    cdef int n, k, lab
+    cdef vector[long long] sizes
+    cdef vector[int] renumber
+    mask_arr = np.zeros((rows, cols), dtype=np.uint8)
+    cdef unsigned char[:, ::1] mask = mask_arr
+    with nogil:
+        for r in range(rows):
+            for c in range(cols):
+                if grid[r, c] == 0 and (
+                        (r > 0 and grid[r - 1, c] == -1) or (r + 1 < rows and grid[r + 1, c] == -1)
+                        or (c > 0 and grid[r, c - 1] == -1)
+                        or (c + 1 < cols and grid[r, c + 1] == -1)):
+                    mask[r, c] = 1
+    labels_arr, n = label8(mask_arr)
+    if n == 0:
+        return labels_arr, 0
+    cdef int[:, ::1] labels = labels_arr
+    sizes.assign(n + 1, 0)
+    renumber.assign(n + 1, 0)
+    with nogil:
+        for r in range(rows):
+            for c in range(cols):
+                sizes[labels[r, c]] += 1
+        k = 0
+        for lab in range(1, n + 1):
+            if sizes[lab] >= min_size:
+                k += 1
+                renumber[lab] = k
+        if k < n:
+            for r in range(rows):
+                for c in range(cols):
+                    labels[r, c] = renumber[labels[r, c]]
+    return labels_arr, k
+
+
 def label8(const unsigned char[:, ::1] mask):
     """8-connected components of ``mask``: (int32 labels 1..n in raster order of first cell, n)."""
     cdef Py_ssize_t rows = mask.shape[0], cols = mask.shape[1], r, c, rr, cc, top, flat

@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
-from reference import frontier_reference
+from reference import frontier_clusters_reference, frontier_reference
 from scipy import ndimage
 
 from mrexplore.grid import FREE, OCCUPIED, UNKNOWN
@@ -88,3 +88,25 @@ def test_no_frontier_on_a_fully_known_or_fully_unknown_map():
     for value in (FREE, UNKNOWN, OCCUPIED):
         labels, n = frontier_clusters(np.full((4, 4), value, dtype=np.int8))
         assert n == 0 and not labels.any()
+
+
+@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize("min_size", [1, 3, 10])
+def test_compiled_clusters_equal_the_numpy_ones(seed, min_size):
+    rng = np.random.default_rng(seed)
+    # blobs of free space in unknown, with walls: clusters of many sizes
+    grid = VALUES[rng.choice(3, size=(60 + seed, 47), p=[0.45, 0.45, 0.1])]
+    labels, n = frontier_clusters(grid, min_size)
+    ref_labels, ref_n = frontier_clusters_reference(grid, min_size)
+    assert n == ref_n
+    assert labels.dtype == np.int32
+    np.testing.assert_array_equal(labels, ref_labels)
+
+
+def test_compiled_clusters_on_edge_cases():
+    for grid in (np.zeros((0, 0), np.int8), np.zeros((1, 1), np.int8), np.full((3, 3), -1, np.int8),
+                 np.array([[0, -1]], np.int8), np.array([[-1], [0]], np.int8)):
+        labels, n = frontier_clusters(grid, 1)
+        ref_labels, ref_n = frontier_clusters_reference(grid, 1)
+        assert n == ref_n
+        np.testing.assert_array_equal(labels, ref_labels)

@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from mrexplore import _kernels
 from mrexplore.grid import FREE, UNKNOWN
-from mrexplore.imaging import label8
 
 
 def frontier_mask(grid: np.ndarray) -> np.ndarray:
@@ -33,15 +33,12 @@ def frontier_mask(grid: np.ndarray) -> np.ndarray:
 def frontier_clusters(grid: np.ndarray, min_size: int = 1) -> tuple[np.ndarray, int]:
     """Label the 8-connected frontier clusters of at least ``min_size`` cells.
 
+    One compiled call (``_kernels.frontier_labels``): the cells of :func:`frontier_mask`, the
+    labels of :func:`mrexplore.imaging.label8`, the small clusters dropped and the others
+    numbered 1..n in the order of their labels (the numpy version is ``tests/reference.py``'s
+    ``frontier_clusters_reference``; the tests hold them equal).
+
     Returns:
         ``(labels, n)``: int32 (rows, cols) with 1..n for the kept clusters, 0 elsewhere.
     """
-    labels, n = label8(frontier_mask(grid))
-    if n == 0:
-        return labels.astype(np.int32), 0
-    sizes = np.bincount(labels.ravel())
-    keep = sizes >= min_size
-    keep[0] = False
-    relabel = np.zeros(n + 1, dtype=np.int32)
-    relabel[keep] = np.arange(1, int(keep.sum()) + 1, dtype=np.int32)
-    return relabel[labels], int(keep.sum())
+    return _kernels.frontier_labels(np.ascontiguousarray(grid, dtype=np.int8), int(min_size))
