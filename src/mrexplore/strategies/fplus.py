@@ -86,9 +86,9 @@ class FPlusParams:
     share_radius: float = param(3.0, "half side of the squares around a goal and a teammate's goal "
                                 "whose common unknown cells count for share_weight [m]", gt=0.0)
     view_weight: float = param(0.0, "time a square metre of unknown cells in sight of the goal "
-                               "cell and of no robot's cell is worth [s/m^2] (rays over the full "
-                               "turn, unknown space taken as open, walls stop them); 0: off",
-                               ge=0.0)
+                               "cell but of no robot where it stands is worth [s/m^2] (rays over "
+                               "the full turn, unknown space taken as open, walls stop them); "
+                               "0: off", ge=0.0)
     view_range: float = param(10.0, "how far the rays of view_weight reach [m]", gt=0.0)
     view_cap: float = param(30.0, "unknown area in sight beyond which a goal gains no more [m^2]",
                             ge=0.0)
