@@ -4,6 +4,7 @@ a frontier disappears, the aborted-goal blacklist and spreading, with values wor
 from __future__ import annotations
 
 import doctest
+import math
 
 import numpy as np
 import pytest
@@ -39,9 +40,9 @@ def observation(t, grid, spec, poses, goals=None, statuses=None, stamp=0) -> Obs
 def started(n, **params) -> fplus.FPlus:
     """An fplus for ``n`` robots with the hand-worked settings: 3-cell clusters count, a gain of
     1 s per metre of frontier, no area gain, no shared-view discount, no near or start radius,
-    no clearance."""
+    no view gain, no clearance."""
     settings = dict(clearance=0.0, min_cluster=3, gain_weight=1.0, area_weight=0.0,
-                    share_weight=0.0, near_radius=0.0, start_radius=0.0) | params
+                    share_weight=0.0, near_radius=0.0, start_radius=0.0, view_weight=0.0) | params
     strategy = fplus.FPlus(fplus.FPlusParams(**settings))
     strategy.reset(TeamInfo(n_robots=n, start_poses=(Pose(0, 0, 0),) * n, resolution=0.1,
                             robot_radius=0.0, sensor_range=50.0, goal_tolerance=0.05),
@@ -290,7 +291,65 @@ def test_view_gain_counts_what_the_robot_does_not_see_already(corridor):
     # LEFT (its nearest cell (1, 2), round the post: 10 straight steps and a diagonal, 1.141 m):
     # 1.141 / 0.3 m/s - 0.3 s of frontier gain = 3.505 s, RIGHT 0.4 / 0.3 - 0.3 = 1.033 s,
     # 2.471 s apart; the view takes weight * gained * 0.01 m^2 off each
+    # (the robot's own sight as far and with as many rays as the goals', no time discount)
+    flat = dict(view_tau=0.0, view_own_range=0.0, view_own_rays=0)
     for margin, expected_x in ((2.5, LEFT.x), (2.2, RIGHT.x)):
         weight = margin / ((g_left - g_right) * 0.01)
-        goal = started(1, view_weight=weight).decide(observation(0.0, grid, spec, [robot]))[0]
+        goal = started(1, view_weight=weight, **flat).decide(
+            observation(0.0, grid, spec, [robot]))[0]
         assert goal is not None and goal.x == pytest.approx(expected_x)
+    # the robots' own sight: at LEFT's winning weight above, a robot that sees only 0.3 m
+    # round itself leaves the right end's 7 cells to the gain (10 against 7 cells: RIGHT
+    # wins), and one that sees with 360 rays to 10 m takes 10 - 2 cells out of the left end's
+    # gain (2 against 0 cells: RIGHT wins)
+    weight = 2.5 / ((g_left - g_right) * 0.01)
+    assert (g_left, g_right) == (10, 4)
+    for own in (dict(view_own_range=0.3), dict(view_own_rays=360)):
+        goal = started(1, view_weight=weight, **(flat | own)).decide(
+            observation(0.0, grid, spec, [robot]))[0]
+        assert goal is not None and goal.x == pytest.approx(RIGHT.x)
+    # with view_tau each gain counts exp(-t / view_tau), t = path / 0.3 m/s: LEFT's
+    # 1.141 m is 3.805 s, RIGHT's 0.4 m 1.333 s; with view_tau 5 s the margin to beat is
+    # 2.471 s against weight * 0.01 * (g_left * e^-0.761 - g_right * e^-0.267)
+    left_t, right_t = (10 + math.sqrt(2)) * 0.1 / 0.3, 0.4 / 0.3
+    discounted = g_left * math.exp(-left_t / 5.0) - g_right * math.exp(-right_t / 5.0)
+    assert discounted > 0
+    for factor, expected_x in ((1.02, LEFT.x), (0.98, RIGHT.x)):
+        weight = factor * 2.471 / (discounted * 0.01)
+        # the undiscounted margin would be reached at a weight this much lower
+        assert weight * (g_left - g_right) * 0.01 > 2.5
+        goal = started(1, view_weight=weight, **(flat | dict(view_tau=5.0))).decide(
+            observation(0.0, grid, spec, [robot]))[0]
+        assert goal is not None and goal.x == pytest.approx(expected_x)
+
+
+def test_two_aborts_in_one_place_send_the_robot_a_metre_towards_the_last(corridor):
+    grid, spec = corridor
+    robot = (0.45, 0.25)  # cell (2, 4)
+    first, second = Point(1.25, 0.15), Point(1.65, 0.25)  # both aborted, east of the robot
+    strategy = started(1)
+    out = strategy.decide(observation(0.0, grid, spec, [robot], goals=[first],
+                                      statuses=[GoalStatus.ABORTED], stamp=1))
+    assert out.get(0) != Point(1.45, 0.25)  # one abort: the assignment decides
+    # the same abort seen again is not a second one
+    out = strategy.decide(observation(0.5, grid, spec, [robot], goals=[first],
+                                      statuses=[GoalStatus.ABORTED], stamp=2))
+    assert out.get(0) != Point(1.45, 0.25) and strategy.unsticking[0] is None
+    # a second goal aborted within 0.3 m of the first abort's place: 1 m towards it, the cell
+    # (2, 14) whose centre is (1.45, 0.25)
+    out = strategy.decide(observation(1.0, grid, spec, [(0.5, 0.3)], goals=[second],
+                                      statuses=[GoalStatus.ABORTED], stamp=3))
+    assert out[0] == Point(pytest.approx(1.45), pytest.approx(0.25))
+
+
+def test_aborts_in_different_places_or_unstick_off_send_nothing_extra(corridor):
+    grid, spec = corridor
+    first, second = Point(1.25, 0.15), Point(1.65, 0.25)
+    # moved 0.4 m between the aborts (more than 0.3 m); or unstick_distance 0 (off)
+    for distance, second_pose in ((1.0, (0.85, 0.25)), (0.0, (0.45, 0.25))):
+        strategy = started(1, unstick_distance=distance)
+        strategy.decide(observation(0.0, grid, spec, [(0.45, 0.25)], goals=[first],
+                                    statuses=[GoalStatus.ABORTED], stamp=1))
+        strategy.decide(observation(1.0, grid, spec, [second_pose], goals=[second],
+                                    statuses=[GoalStatus.ABORTED], stamp=2))
+        assert strategy.unsticking[0] is None

@@ -42,20 +42,29 @@ What each part answers (the measurements are in docs/strategies.md):
 8. **No unreachable goals twice.** A goal that ended ABORTED is avoided by that robot for
    ``blacklist_time`` [s] around ``blacklist_radius`` [m] (longer than the baselines' 60 s: an
    aborted frontier is usually behind a gap the robot cannot pass).
-9. **Optional: a view gain** (off by default: measured, it helps blocks and maze and loses
-   warehouse near). ``view_weight`` [s/m^2] per square metre of unknown cells in sight of a goal
-   cell (rays over the full turn up to ``view_range``, walls stop them, unknown cells do not)
-   and in no robot's sight from where it stands.
+9. **A view gain, discounted by the time to get there.** A goal cell gains ``view_weight``
+   [s/m^2] per square metre (up to ``view_cap``) of unknown cells in its sight (``view_rays``
+   rays over the full turn up to ``view_range``, walls stop them, unknown cells do not) and in
+   no robot's sight from where it stands (``view_own_rays`` rays up to ``view_own_range``), times
+   ``exp(-t / view_tau)`` for a goal ``t`` seconds away: on blocks near the strips at the top and
+   the bottom are seen only from the ends of the corridors, which nothing else prefers; without
+   the discount the same gain sent the warehouse robots to the far ends of the aisles for views
+   a robot in the centre aisle gets on its way (docs/strategies.md, fourth tuning round).
+10. **Face what blocks the plans.** A robot whose goals ended ABORTED twice in a row where it
+    stands (within 0.3 m) is sent ``unstick_distance`` [m] towards the last of them, when that
+    cell is known free: robots left in a room whose door a teammate passed through kept that
+    teammate in their costmaps' laser layer, facing away from the door, for the rest of the run.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 
 from mrexplore import _baselines
-from mrexplore.grid import UNKNOWN, Point
+from mrexplore.grid import FREE, UNKNOWN, Point
 from mrexplore.params import param
 from mrexplore.strategies.base import GoalStatus, Observation, StrategySpec, TeamInfo
 from mrexplore.strategies.baseline_common import (
@@ -85,14 +94,22 @@ class FPlusParams:
                                 ge=0.0)
     share_radius: float = param(3.0, "half side of the squares around a goal and a teammate's goal "
                                 "whose common unknown cells count for share_weight [m]", gt=0.0)
-    view_weight: float = param(0.0, "time a square metre of unknown cells in sight of the goal "
+    view_weight: float = param(2.0, "time a square metre of unknown cells in sight of the goal "
                                "cell but of no robot where it stands is worth [s/m^2] (rays over "
                                "the full turn, unknown space taken as open, walls stop them); "
                                "0: off", ge=0.0)
-    view_range: float = param(10.0, "how far the rays of view_weight reach [m]", gt=0.0)
-    view_cap: float = param(30.0, "unknown area in sight beyond which a goal gains no more [m^2]",
-                            ge=0.0)
-    view_rays: int = param(90, "rays of view_weight over the full turn", ge=1)
+    view_range: float = param(10.0, "how far the rays of view_weight reach from a goal cell [m]",
+                              gt=0.0)
+    view_cap: float = param(100.0, "unknown area in sight beyond which a goal gains no more "
+                            "[m^2]", ge=0.0)
+    view_rays: int = param(90, "rays of view_weight over the full turn from a goal cell", ge=1)
+    view_tau: float = param(45.0, "the view gain of a goal t seconds away (path / speed) counts "
+                            "exp(-t / view_tau) of itself [s]; 0: no decay", ge=0.0)
+    view_own_range: float = param(20.0, "how far the robots' own sight reaches, what they would "
+                                  "see by turning where they stand and is no gain of going "
+                                  "anywhere [m]; 0: view_range", ge=0.0)
+    view_own_rays: int = param(360, "rays of the robots' own sight over the full turn; 0: "
+                               "view_rays", ge=0)
     switch_margin: float = param(5.0, "a robot's current cluster costs this much less for it [s]",
                                  ge=0.0)
     near_radius: float = param(0.0, "frontier cells this close to a robot are left to the others "
@@ -114,6 +131,11 @@ class FPlusParams:
                                        "rules goes to the frontier cell nearest to it in a straight "
                                        "line (navigation plans through unknown space and decides); "
                                        "false: it stays idle")
+    unstick_distance: float = param(1.0, "a robot whose goals ended ABORTED twice in a row where it "
+                                    "stands is first sent this far towards the last of them, "
+                                    "if that cell is known free, to face what blocks its plans "
+                                    "(a teammate its laser marked in a door and never looked "
+                                    "back at) [m]; 0: off", ge=0.0)
 
 
 def current_cluster(obs: Observation, i: int, labels: np.ndarray, radius: float) -> int | None:
@@ -298,9 +320,15 @@ class FPlus(BlacklistedAssigner):
             flat = np.array([r * obs.spec.cols + c if obs.spec.contains_cell(r, c) else -1
                              for r, c in here], dtype=np.int64)
             reach = p.view_range / res
-            skip = visible_mask(obs.merged, flat, p.view_rays, reach)
+            own = (p.view_own_range or p.view_range) / res
+            skip = visible_mask(obs.merged, flat, p.view_own_rays or p.view_rays, own)
             seen = visible_unknown(obs.merged, costs.cell, p.view_rays, reach, skip)
-            cost -= p.view_weight * np.minimum(seen * res * res, p.view_cap)
+            gained = p.view_weight * np.minimum(seen * res * res, p.view_cap)
+            if p.view_tau > 0:  # a view far away is worth less: others may see it first
+                with np.errstate(invalid="ignore"):
+                    gained = gained * np.exp(-(costs.cost * res / p.speed) / p.view_tau)
+                gained[~np.isfinite(costs.cost)] = 0.0
+            cost -= gained
         heading = {i: current_cluster(obs, i, costs.labels, p.keep_radius)
                    for i in range(self.team.n_robots)}
         for i, k in heading.items():
@@ -329,6 +357,8 @@ class FPlus(BlacklistedAssigner):
             if assignment[i] == heading[i]:
                 continue  # still on its way to the same cluster: do not restart navigation
             goals[i] = point_of_flat(obs.spec, int(costs.cell[i, assignment[i]]))
+        if p.unstick_distance > 0:
+            goals.update(self._unstick(obs))
         sent = {i: g for i, g in goals.items() if g != obs.goals[i]}
         for i, g in sent.items():
             if self.first_goal[i] is None and g is not None:
@@ -339,6 +369,46 @@ class FPlus(BlacklistedAssigner):
         super().reset(team, rng)
         self.first_goal: list[Point | None] = [None] * team.n_robots
         self.starting = np.ones(team.n_robots, dtype=bool)
+        # per robot: the last aborted goal counted, where the robot stood, how many in a row
+        self.aborts: list[tuple[Point, float, float, int] | None] = [None] * team.n_robots
+        self.unsticking: list[Point | None] = [None] * team.n_robots
+
+    def _unstick(self, obs: Observation) -> dict[int, Point]:
+        """Robots whose last two goals ended ABORTED within 0.3 m of where they stand, each sent
+        ``unstick_distance`` towards the last aborted goal when that cell of the merged map is
+        free. Measured need: on generated buildings two robots left behind in the start room
+        had every goal ABORTED for the rest of the run, 4 m apart, facing away from the door
+        the first robot had left through: their global costmaps' laser layer still held that
+        robot in the door, and a 180 degree laser clears only what it faces
+        (docs/strategies.md)."""
+        out: dict[int, Point] = {}
+        spec, reach = obs.spec, self.params.unstick_distance
+        for i, status in enumerate(obs.statuses):
+            pose, goal = obs.poses[i], obs.goals[i]
+            if self.unsticking[i] is not None and (goal != self.unsticking[i] or status not in (
+                    GoalStatus.ACTIVE, GoalStatus.PENDING)):
+                self.unsticking[i] = None  # done (or replaced): the assignment goes on
+                self.aborts[i] = None
+            if status != GoalStatus.ABORTED or goal is None or not obs.is_alive(i):
+                continue
+            last = self.aborts[i]
+            if last is not None and last[0] == goal:
+                continue  # this abort is counted already
+            here = last is not None and math.hypot(pose.x - last[1], pose.y - last[2]) <= 0.3
+            count = last[3] + 1 if here and last is not None else 1
+            self.aborts[i] = (goal, pose.x, pose.y, count)
+            if count < 2:
+                continue
+            d = math.hypot(goal.x - pose.x, goal.y - pose.y)
+            if d <= 1e-9:
+                continue
+            step = min(reach, d)
+            x, y = pose.x + step * (goal.x - pose.x) / d, pose.y + step * (goal.y - pose.y) / d
+            r, c = spec.cell_of(x, y)
+            if spec.contains_cell(r, c) and obs.merged[r, c] == FREE:
+                out[i] = Point(*spec.point_of(r, c))
+                self.unsticking[i] = out[i]
+        return out
 
     def _end_first_legs(self, obs: Observation) -> None:
         """A robot's first leg ends when its first goal is no longer the one under way."""
