@@ -140,3 +140,41 @@ def test_time_to_is_the_first_time_at_or_above_the_threshold():
     assert time_to(trace, 0.0) == 0.0
     assert time_to(trace, 0.99) is None
     assert time_to(Trace(n_robots=1), 0.5) is None
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_correct_part_counts_as_the_pasted_map(seed):
+    """The loop's count (the merged map compared where it lies on the truth's grid) equals
+    correct() of the merged map pasted onto the truth's grid, unknown where it does not reach:
+    merged maps larger, smaller, shifted off either side, or not overlapping at all."""
+    from mrexplore.grid import GridSpec
+    from mrexplore.robot.merge import overlap, paste
+
+    rng = np.random.default_rng(seed)
+    truth = rng.choice(np.array([FREE, OCCUPIED, UNKNOWN], dtype=np.int8), size=(30, 40),
+                       p=[0.6, 0.2, 0.2])
+    truth[10:20, 10:30] = FREE  # a start region
+    explorable = Explorable.of(truth, [(15, 20)])
+    spec = GridSpec(rows=30, cols=40, resolution=0.1, origin_x=0.0, origin_y=0.0)
+    rows, cols = int(rng.integers(1, 50)), int(rng.integers(1, 60))
+    r0, c0 = int(rng.integers(-50, 31)), int(rng.integers(-60, 41))
+    merged_spec = GridSpec(rows=rows, cols=cols, resolution=0.1, origin_x=c0 * 0.1,
+                           origin_y=r0 * 0.1)
+    merged = rng.choice(np.array([FREE, OCCUPIED, UNKNOWN], dtype=np.int8), size=(rows, cols))
+    expected = explorable.correct(paste(merged, merged_spec, spec))
+    shared = overlap(merged_spec, spec)
+    got = 0 if shared is None else explorable.correct_part(merged[shared[1]], *shared[0])
+    assert got == expected
+
+
+def test_correct_part_of_the_truth_itself_is_every_explorable_cell():
+    truth = np.full((6, 8), OCCUPIED, dtype=np.int8)
+    truth[1:5, 1:7] = FREE
+    truth[2, 3] = UNKNOWN  # not explorable: never counted, whatever the map holds there
+    explorable = Explorable.of(truth, [(1, 1)])
+    everything = (slice(0, 6), slice(0, 8))
+    assert explorable.correct_part(truth, *everything) == explorable.count == 47
+    wrong = truth.copy()
+    wrong[1, 1] = OCCUPIED  # one explorable cell wrong
+    wrong[2, 3] = FREE  # a cell that is not explorable: no change
+    assert explorable.correct_part(wrong, *everything) == 46

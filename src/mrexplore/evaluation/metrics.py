@@ -13,6 +13,8 @@ import numpy as np
 from mrexplore.grid import FREE, OCCUPIED, UNKNOWN
 from mrexplore.imaging import dilate8, label8
 
+NOT_EXPLORABLE = -2  # Explorable.target outside the explorable cells: equal to no map value
+
 THRESHOLDS = (0.5, 0.75, 0.9, 0.95, 0.99)
 
 
@@ -35,11 +37,15 @@ class Explorable:
 
     index: np.ndarray  # int64 (n,) flat indices
     truth_values: np.ndarray  # int8 (n,)
+    # int8 (rows, cols): the truth at the explorable cells, NOT_EXPLORABLE (no map value) elsewhere
+    target: np.ndarray | None = None
 
     @classmethod
     def of(cls, truth: np.ndarray, start_cells: list[tuple[int, int]]) -> Explorable:
-        index = np.flatnonzero(explorable_mask(truth, start_cells))
-        return cls(index=index, truth_values=truth.ravel()[index])
+        mask = explorable_mask(truth, start_cells)
+        index = np.flatnonzero(mask)
+        target = np.where(mask, truth, NOT_EXPLORABLE).astype(np.int8)
+        return cls(index=index, truth_values=truth.ravel()[index], target=target)
 
     @property
     def count(self) -> int:
@@ -48,6 +54,13 @@ class Explorable:
     def correct(self, merged: np.ndarray) -> int:
         """Explorable cells that ``merged`` knows with the right state."""
         return int(np.count_nonzero(merged.ravel()[self.index] == self.truth_values))
+
+    def correct_part(self, part: np.ndarray, rows: slice, cols: slice) -> int:
+        """:meth:`correct` of a map on the truth's grid that holds ``part`` at the cells
+        ``[rows, cols]`` and is unknown elsewhere (no explorable cell is unknown in the truth),
+        by one dense comparison instead of a gather (the same count)."""
+        assert self.target is not None, "an Explorable made by of() has its target grid"
+        return int(np.count_nonzero(part == self.target[rows, cols]))
 
     def completeness(self, merged: np.ndarray) -> float:
         return self.correct(merged) / self.count if self.count else 0.0

@@ -38,7 +38,7 @@ from mrexplore.evaluation.record import CommsCount, Evidence, run_record
 from mrexplore.grid import FREE, OCCUPIED, GridSpec, OccupancyMap, Point, Pose
 from mrexplore.robot.frames import IDENTITY
 from mrexplore.robot.mapping import RobotMap
-from mrexplore.robot.merge import merge_aligned, paste
+from mrexplore.robot.merge import merge_aligned, overlap
 from mrexplore.robot.navigation import STOP, Command, Navigator
 from mrexplore.robot.status import GoalStatus
 from mrexplore.sim.drift import Drift
@@ -491,9 +491,11 @@ class Simulation:
                                            robot.bumped, robot.v, robot.w)
 
     def _evaluate(self, t: float, progress: ProgressFn | None) -> str | None:
-        on_truth = self.merged if self.merged_spec == self.spec else paste(
-            self.merged, self.merged_spec, self.spec)
-        correct = self.explorable.correct(on_truth)
+        # the merged map's cells on the truth's grid, compared where they are (cells it does not
+        # reach are unknown there, never an explorable cell's value)
+        shared = overlap(self.merged_spec, self.spec)
+        correct = 0 if shared is None else self.explorable.correct_part(self.merged[shared[1]],
+                                                                        *shared[0])
         n = max(self.explorable.count, 1)
         completeness = correct / n
         known = int(np.count_nonzero(self.merged != -1))
