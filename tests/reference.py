@@ -181,14 +181,9 @@ def frontier_clusters_reference(grid: np.ndarray, min_size: int = 1) -> tuple[np
     """frontiers.frontier_clusters as it was first written, with numpy: the mask by shifted
     comparisons, label8, sizes by bincount, the kept clusters numbered again by a lookup."""
     from mrexplore.imaging import label8
+    from mrexplore.robot.frontiers import frontier_mask  # numpy, shifted comparisons
 
-    unknown = grid == UNKNOWN
-    touch = np.zeros_like(unknown)
-    touch[1:, :] |= unknown[:-1, :]
-    touch[:-1, :] |= unknown[1:, :]
-    touch[:, 1:] |= unknown[:, :-1]
-    touch[:, :-1] |= unknown[:, 1:]
-    labels, n = label8((grid == FREE) & touch)
+    labels, n = label8(frontier_mask(grid))
     if n == 0:
         return labels.astype(np.int32), 0
     sizes = np.bincount(labels.ravel())
