@@ -38,7 +38,7 @@ class Explorable:
     index: np.ndarray  # int64 (n,) flat indices
     truth_values: np.ndarray  # int8 (n,)
     # int8 (rows, cols): the truth at the explorable cells, NOT_EXPLORABLE (no map value) elsewhere
-    target: np.ndarray | None = None
+    target: np.ndarray
 
     @classmethod
     def of(cls, truth: np.ndarray, start_cells: list[tuple[int, int]]) -> Explorable:
@@ -59,7 +59,6 @@ class Explorable:
         """:meth:`correct` of a map on the truth's grid that holds ``part`` at the cells
         ``[rows, cols]`` and is unknown elsewhere (no explorable cell is unknown in the truth),
         by one dense comparison instead of a gather (the same count)."""
-        assert self.target is not None, "an Explorable made by of() has its target grid"
         return int(np.count_nonzero(part == self.target[rows, cols]))
 
     def completeness(self, merged: np.ndarray) -> float:
