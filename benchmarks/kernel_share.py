@@ -22,6 +22,7 @@ import sys
 import tempfile
 from pathlib import Path
 
+from bench_speed import cases as speed_cases
 from machine_info import machine
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -68,20 +69,9 @@ print(json.dumps({"sim": m["sim_time_s"], "wall": m["wall_time_s"], "kernels": s
 
 
 def cases(tmp: Path) -> dict[str, tuple[str, str, str, dict]]:
-    """name -> (world, strategy, start, settings); the building as in ``bench_speed.py``."""
-    building = tmp / "building100.yaml"
-    if not building.exists():
-        subprocess.run([sys.executable, "-m", "mrexplore.cli", "generate", "building", "--size",
-                        "100x100", "--seed", "1", "--out", str(building)], check=True)
-    b = str(building)
-    return {
-        "office_cfe": ("office", "cfe", "near", {}),
-        "office_rrt": ("office", "rrt", "near", {}),
-        "maze_cfe": ("maze", "cfe", "near", {}),
-        "maze_rrt": ("maze", "rrt", "near", {}),
-        "building20_cfe": (b, "cfe", "far", {"robots": 20, "sim.max_time": 60.0}),
-        "building20_nearest": (b, "nearest", "far", {"robots": 20, "sim.max_time": 60.0}),
-    }
+    """name -> (world, strategy, start, settings): ``bench_speed.py``'s cases and maze near."""
+    return {**speed_cases(tmp), "maze_cfe": ("maze", "cfe", "near", {}),
+            "maze_rrt": ("maze", "rrt", "near", {})}
 
 
 def main() -> None:
