@@ -22,10 +22,9 @@ import sys
 import tempfile
 from pathlib import Path
 
+from bench_speed import ROOT, _env
 from bench_speed import cases as speed_cases
 from machine_info import machine
-
-ROOT = Path(__file__).resolve().parents[1]
 
 RUNNER = r"""
 import collections, json, sys, time
@@ -86,7 +85,7 @@ def main() -> None:
             world, strategy, start, settings = table[name]
             out = subprocess.run([sys.executable, "-c", RUNNER, world, strategy, start,
                                   json.dumps(settings)], check=True, capture_output=True,
-                                 text=True).stdout
+                                 text=True, env=_env(ROOT)).stdout
             r = json.loads(out.strip().splitlines()[-1])
             factor, floor = r["sim"] / r["wall"], r["sim"] / r["kernels"]
             top = ", ".join(f"{k} {v:.2f}" for k, v in r["top"])
